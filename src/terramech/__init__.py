@@ -1,0 +1,31 @@
+"""terramech: wheel–soil interaction (terramechanics) and rover mobility simulation.
+
+Implements NASA's white paper "Terramechanics for LTV Modeling and Simulation"
+(Li & Bingham, NASA JSC).  SI units and radians throughout the Python API.
+"""
+
+from . import formulas
+from .contact import ContactState, WheelSoilContact
+from .errors import ConfigError, ParameterError, TerramechError
+from .formulas import slip_ratio
+from .resistance import WheelForces, WheelResistance
+from .soil import SoilParameter, soil_presets
+from .wheel import WheelParameter
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "ConfigError",
+    "ContactState",
+    "ParameterError",
+    "SoilParameter",
+    "TerramechError",
+    "WheelForces",
+    "WheelParameter",
+    "WheelResistance",
+    "WheelSoilContact",
+    "formulas",
+    "slip_ratio",
+    "soil_presets",
+    "__version__",
+]

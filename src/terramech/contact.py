@@ -1,0 +1,94 @@
+"""``WheelSoilContact``: sinkage, contact geometry and safe load (section IV.B)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+from . import formulas as f
+from .errors import check_finite
+from .soil import SoilParameter
+from .wheel import WheelParameter
+
+__all__ = ["ContactState", "WheelSoilContact"]
+
+
+@dataclass(slots=True)
+class ContactState:
+    """Wheel–soil contact at one normal load (floats, or arrays of one shape)."""
+
+    normal_load: object
+    """Load on the wheel normal to the ground, W. [N]"""
+    sinkage: object
+    """Sinkage z, eq. (8). [m]"""
+    contact_angle: object
+    """Angle of attack alpha = acos(1 - 2z/D), eq. (18), clamped at pi/2. [rad]"""
+    contact_length: object
+    """Contact length l, eq. (24). [m]"""
+    contact_area: object
+    """Contact area A = b l. [m^2]"""
+    rupture_length: object
+    """Length of ruptured soil l_0, eq. (19). [m]"""
+    safe_load: object
+    """Safe wheel load W_s, eq. (11). [N]"""
+    grousers_in_contact: object
+    """Grousers in contact N_g, eq. (27). [-]"""
+    overloaded: object
+    """normal_load > safe_load (eq. 11 exceeded). [bool]"""
+    embedded: object
+    """Sinkage reached the axle, z >= D/2; geometry clamped (ERRATA #16). [bool]"""
+
+    def as_dict(self) -> dict:
+        return {fld.name: getattr(self, fld.name) for fld in fields(self)}
+
+
+class WheelSoilContact:
+    """A wheel on a soil: sinkage, contact length and angle, safe load, grousers.
+
+    Holds one :class:`SoilParameter` and one :class:`WheelParameter` and delegates
+    every quantity to :mod:`terramech.formulas`.
+
+    Parameters
+    ----------
+    soil : SoilParameter
+    wheel : WheelParameter
+    """
+
+    __slots__ = ("soil", "wheel")
+
+    def __init__(self, soil: SoilParameter, wheel: WheelParameter):
+        if not isinstance(soil, SoilParameter):
+            raise TypeError(f"WheelSoilContact.soil must be a SoilParameter, not {type(soil).__name__}")
+        if not isinstance(wheel, WheelParameter):
+            raise TypeError(f"WheelSoilContact.wheel must be a WheelParameter, not {type(wheel).__name__}")
+        self.soil = soil
+        self.wheel = wheel
+
+    def __repr__(self):
+        return f"WheelSoilContact({self.soil!r}, {self.wheel!r})"
+
+    def evaluate(self, normal_load) -> ContactState:
+        """Contact state at ``normal_load`` [N] (scalar or array; <= 0 means no contact)."""
+        normal_load = check_finite("WheelSoilContact.evaluate", "normal_load", normal_load, "N")
+        return self._evaluate(normal_load)
+
+    def _evaluate(self, normal_load) -> ContactState:
+        soil, wheel = self.soil, self.wheel
+        unit_weight = soil.require("unit_weight", "the safe load (eq. 11)")
+        D, b = wheel.diameter, wheel.width
+        z = f.sinkage(normal_load, D, b, soil.k_c, soil.k_phi, soil.n)
+        alpha = f.angle_of_attack(z, D)
+        length = f.contact_length(z, D)
+        area = f.contact_area(length, b)
+        safe = f.safe_load(area, z, b, soil.cohesion, unit_weight, soil.N_c, soil.N_q, soil.N_gamma)
+        return ContactState(
+            normal_load=normal_load,
+            sinkage=z,
+            contact_angle=alpha,
+            contact_length=length,
+            contact_area=area,
+            rupture_length=f.rupture_length(z, soil.friction_angle),
+            safe_load=safe,
+            grousers_in_contact=f.grousers_in_contact(wheel.grouser_count, length, D),
+            overloaded=normal_load > safe,
+            embedded=z >= 0.5 * D,
+        )

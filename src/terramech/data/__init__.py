@@ -1,0 +1,1 @@
+"""Bundled data: soil presets and built-in scenarios, each with its source."""

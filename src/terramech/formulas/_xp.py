@@ -1,0 +1,106 @@
+"""Array namespace used by the formula functions.
+
+Every formula in :mod:`terramech.formulas` is written once against a small
+namespace ``xp``.  For plain Python scalars the namespace is backed by
+:mod:`math` (a single evaluation then costs microseconds, not the tens of
+microseconds of numpy's per-call overhead); for anything else it is numpy and
+the formulas broadcast over arrays.  The functions are written so that no
+branch ever divides by zero or leaves a function's domain, which is why neither
+backend needs ``np.errstate``.
+"""
+
+from __future__ import annotations
+
+import math
+import numpy as np
+
+__all__ = ["namespace", "scalar", "vector"]
+
+
+class _Scalar:
+    """math-backed twin of the numpy functions the formulas use."""
+
+    pi = math.pi
+    sqrt = staticmethod(math.sqrt)
+    exp = staticmethod(math.exp)
+    expm1 = staticmethod(math.expm1)
+    sin = staticmethod(math.sin)
+    cos = staticmethod(math.cos)
+    tan = staticmethod(math.tan)
+    arccos = staticmethod(math.acos)
+    arctan = staticmethod(math.atan)
+    abs = staticmethod(abs)
+    cbrt = staticmethod(math.cbrt)
+
+    @staticmethod
+    def power(x, y):
+        return x**y
+
+    @staticmethod
+    def where(condition, x, y):
+        return x if condition else y
+
+    @staticmethod
+    def minimum(x, y):
+        return x if x <= y else y
+
+    @staticmethod
+    def maximum(x, y):
+        return x if x >= y else y
+
+    @staticmethod
+    def sign(x):
+        return (x > 0) - (x < 0)
+
+    @staticmethod
+    def clip(x, lo, hi):
+        return lo if x < lo else hi if x > hi else x
+
+    @staticmethod
+    def logical_and(a, b):
+        return bool(a and b)
+
+    @staticmethod
+    def asarray(x):
+        return x
+
+
+class _Vector:
+    """numpy functions under the names the formulas use."""
+
+    pi = np.pi
+    sqrt = staticmethod(np.sqrt)
+    exp = staticmethod(np.exp)
+    expm1 = staticmethod(np.expm1)
+    sin = staticmethod(np.sin)
+    cos = staticmethod(np.cos)
+    tan = staticmethod(np.tan)
+    arccos = staticmethod(np.arccos)
+    arctan = staticmethod(np.arctan)
+    abs = staticmethod(np.abs)
+    cbrt = staticmethod(np.cbrt)
+    power = staticmethod(np.power)
+    where = staticmethod(np.where)
+    minimum = staticmethod(np.minimum)
+    maximum = staticmethod(np.maximum)
+    sign = staticmethod(np.sign)
+    clip = staticmethod(np.clip)
+    logical_and = staticmethod(np.logical_and)
+
+    @staticmethod
+    def asarray(x):
+        return np.asarray(x, dtype=float)
+
+
+scalar = _Scalar()
+vector = _Vector()
+
+_SCALAR_TYPES = (float, int, bool, np.floating, np.integer, np.bool_)
+
+
+def namespace(*values):
+    """Return the math-backed namespace if every value is a real scalar, else numpy's."""
+    for value in values:
+        if type(value) is not float and not isinstance(value, _SCALAR_TYPES):
+            return vector
+    return scalar

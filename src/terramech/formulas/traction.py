@@ -1,0 +1,276 @@
+"""Shear strength, wheel slip and the tractive force of smooth and grousered wheels.
+
+White paper eqs. (3) and (22)–(27).  Sources: Janosi & Hanamoto (1961) for the
+shear-displacement law behind eq. (23); Wong, *Theory of Ground Vehicles* (2008)
+for the bounded skid definition of slip (ERRATA #3); Akin, after Bekker (1969),
+for eq. (26).
+"""
+
+from __future__ import annotations
+
+from ._xp import namespace
+from .bekker import contact_area
+
+__all__ = [
+    "shear_strength",
+    "slip_ratio",
+    "grousers_in_contact",
+    "shear_displacement_factor",
+    "ideal_tractive_force",
+    "grouser_ideal_tractive_force",
+    "smooth_tractive_force",
+    "grouser_tractive_force",
+]
+
+# Below this value of x = |s| l / K the bracket of eq. (23) is summed as its Taylor
+# series: the closed form 1 + expm1(-x)/x loses about 2e-16 / x of relative accuracy
+# to cancellation, the 5-term series truncates at x**6 / 5040; both are ~4e-14 here.
+_SERIES_BELOW = 1e-2
+
+
+def shear_strength(normal_stress, cohesion, friction_angle):
+    """Mohr–Coulomb shear strength, eq. (3): ``tau = c + sigma tan(phi)``.
+
+    Parameters
+    ----------
+    normal_stress : array_like
+        Normal stress sigma on the shear plane. [Pa]
+    cohesion : array_like
+        Soil cohesion, c. [Pa]
+    friction_angle : array_like
+        Angle of internal friction, phi. [rad]
+
+    Returns
+    -------
+    float or ndarray
+        Maximum shear stress tau. [Pa]
+    """
+    xp = namespace(normal_stress, cohesion, friction_angle)
+    return cohesion + xp.asarray(normal_stress) * xp.tan(friction_angle)
+
+
+def slip_ratio(speed, angular_speed, radius):
+    """Longitudinal slip of a wheel, eq. (22) with the bounded skid definition.
+
+    Driving (omega r >= V >= 0): ``s = 1 - V / (omega r)`` in [0, 1] (eq. 22).
+    Braking (omega r < V): ``s = omega r / V - 1`` in [-1, 0) (ERRATA #3, Wong).
+    Both at rest: s = 0.  In general ``s = (omega r - V) / max(|omega r|, |V|)``,
+    clipped to [-1, 1], which is the two definitions above for forward motion and
+    gives reversing the sign of the thrust it produces.
+
+    Parameters
+    ----------
+    speed : array_like
+        Wheel translational speed V along its rolling direction. [m/s]
+    angular_speed : array_like
+        Wheel rotational rate omega. [rad/s]
+    radius : array_like
+        Wheel radius r = D / 2. [m]
+
+    Returns
+    -------
+    float or ndarray
+        Slip s in [-1, 1]. [-]
+    """
+    xp = namespace(speed, angular_speed, radius)
+    v = xp.asarray(speed)
+    u = xp.asarray(angular_speed) * radius
+    scale = xp.maximum(xp.abs(u), xp.abs(v))
+    moving = scale > 0.0
+    return xp.where(moving, xp.clip((u - v) / xp.where(moving, scale, 1.0), -1.0, 1.0), 0.0 * scale)
+
+
+def grousers_in_contact(grouser_count, contact_length, diameter):
+    """Number of grousers in contact with the soil, eq. (27): ``N_g = N l / (pi D)``.
+
+    Parameters
+    ----------
+    grouser_count : array_like
+        Total number of grousers on the wheel, N. [-]
+    contact_length : array_like
+        Contact length l, eq. (24). [m]
+    diameter : array_like
+        Wheel diameter, D. [m]
+
+    Returns
+    -------
+    float or ndarray
+        N_g, a real number (a fraction of a grouser is partly in the soil). [-]
+    """
+    xp = namespace(grouser_count, contact_length, diameter)
+    return xp.asarray(grouser_count) * contact_length / (xp.pi * diameter)
+
+
+def shear_displacement_factor(slip, contact_length, shear_modulus):
+    """The slip bracket of eqs. (23) and (26), odd in slip.
+
+    ``f = sign(s) [1 - K / (|s| l) (1 - exp(-|s| l / K))]`` (Janosi & Hanamoto 1961).
+    f(0) = 0 is the exact limit of the 0/0 at zero slip (ERRATA #5) and braking
+    gives f(-s) = -f(s) (ERRATA #4).
+
+    Parameters
+    ----------
+    slip : array_like
+        Slip s in [-1, 1], eq. (22). [-]
+    contact_length : array_like
+        Contact length l, eq. (24). [m]
+    shear_modulus : array_like
+        Coefficient of soil slip (shear deformation modulus), K > 0. [m]
+
+    Returns
+    -------
+    float or ndarray
+        f in (-1, 1). [-]
+    """
+    xp = namespace(slip, contact_length, shear_modulus)
+    s = xp.asarray(slip)
+    x = xp.abs(s) * contact_length / shear_modulus
+    large = x >= _SERIES_BELOW
+    closed = 1.0 + xp.expm1(-x) / xp.where(large, x, 1.0)
+    series = x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x * (1.0 / 120.0 - x / 720.0))))
+    return xp.sign(s) * xp.where(large, closed, series)
+
+
+def ideal_tractive_force(contact_area, normal_load, cohesion, friction_angle):
+    """Ideal soil thrust of a smooth wheel, eq. (25): ``H = A c + W tan(phi)``.
+
+    The limit of eq. (23) as |s| l / K grows without bound (ERRATA #6); a real wheel
+    at s = 1 reaches only part of it.
+
+    Parameters
+    ----------
+    contact_area : array_like
+        Contact area A = b l. [m^2]
+    normal_load : array_like
+        Load on the wheel normal to the ground, W; loads <= 0 give zero. [N]
+    cohesion : array_like
+        Soil cohesion, c. [Pa]
+    friction_angle : array_like
+        Angle of internal friction, phi. [rad]
+
+    Returns
+    -------
+    float or ndarray
+        Ideal thrust. [N]
+    """
+    xp = namespace(contact_area, normal_load, cohesion, friction_angle)
+    load = xp.maximum(xp.asarray(normal_load), 0.0)
+    return xp.asarray(contact_area) * cohesion + load * xp.tan(friction_angle)
+
+
+def grouser_ideal_tractive_force(
+    contact_area, normal_load, width, cohesion, friction_angle, grouser_height, grousers_in_contact,
+):
+    """First bracket of eq. (26): the ideal thrust of a grousered wheel.
+
+    ``A c (1 + 2 h_g N_g / b) + W tan(phi) (1 + 0.64 (h_g / b) atan(b / h_g))``, implemented
+    exactly as printed (ERRATA #14).  At h_g = 0 the last term is the limit 0 and the
+    expression is eq. (25) exactly.
+
+    Parameters
+    ----------
+    contact_area : array_like
+        Contact area A = b l. [m^2]
+    normal_load : array_like
+        Load on the wheel normal to the ground, W; loads <= 0 give zero. [N]
+    width : array_like
+        Wheel width, b. [m]
+    cohesion : array_like
+        Soil cohesion, c. [Pa]
+    friction_angle : array_like
+        Angle of internal friction, phi. [rad]
+    grouser_height : array_like
+        Grouser height h_g >= 0. [m]
+    grousers_in_contact : array_like
+        Grousers in contact N_g, eq. (27). [-]
+
+    Returns
+    -------
+    float or ndarray
+        Ideal thrust of the grousered wheel. [N]
+    """
+    xp = namespace(contact_area, normal_load, width, cohesion, friction_angle, grouser_height,
+                   grousers_in_contact)
+    load = xp.maximum(xp.asarray(normal_load), 0.0)
+    h = xp.asarray(grouser_height)
+    ratio = h / width
+    has_grousers = h > 0.0
+    side = xp.where(has_grousers, 0.64 * ratio * xp.arctan(width / xp.where(has_grousers, h, 1.0)), 0.0)
+    return (
+        xp.asarray(contact_area) * cohesion * (1.0 + 2.0 * ratio * grousers_in_contact)
+        + load * xp.tan(friction_angle) * (1.0 + side)
+    )
+
+
+def smooth_tractive_force(slip, normal_load, contact_length, width, cohesion, friction_angle, shear_modulus):
+    """Tractive force of a smooth wheel, eq. (23).
+
+    ``H = (A c + W tan(phi)) [1 - K / (s l) (1 - exp(-s l / K))]`` with A = b l, odd in
+    slip (ERRATA #4) and 0 at s = 0 (ERRATA #5).
+
+    Parameters
+    ----------
+    slip : array_like
+        Slip s in [-1, 1], eq. (22). [-]
+    normal_load : array_like
+        Load on the wheel normal to the ground, W. [N]
+    contact_length : array_like
+        Contact length l, eq. (24). [m]
+    width : array_like
+        Wheel width, b. [m]
+    cohesion : array_like
+        Soil cohesion, c. [Pa]
+    friction_angle : array_like
+        Angle of internal friction, phi. [rad]
+    shear_modulus : array_like
+        Coefficient of soil slip K > 0. [m]
+
+    Returns
+    -------
+    float or ndarray
+        Tractive force H, positive forward. [N]
+    """
+    area = contact_area(contact_length, width)
+    ideal = ideal_tractive_force(area, normal_load, cohesion, friction_angle)
+    return ideal * shear_displacement_factor(slip, contact_length, shear_modulus)
+
+
+def grouser_tractive_force(
+    slip, normal_load, contact_length, width, cohesion, friction_angle, shear_modulus,
+    grouser_height, grousers_in_contact,
+):
+    """Tractive force of a grousered wheel, eq. (26), exactly as printed (ERRATA #14).
+
+    ``H = [A c (1 + 2 h_g N_g / b) + W tan(phi) (1 + 0.64 (h_g / b) atan(b / h_g))] f(s)``
+    with f the slip bracket of eq. (23).  Reduces to eq. (23) exactly at h_g = 0.
+
+    Parameters
+    ----------
+    slip : array_like
+        Slip s in [-1, 1], eq. (22). [-]
+    normal_load : array_like
+        Load on the wheel normal to the ground, W. [N]
+    contact_length : array_like
+        Contact length l, eq. (24). [m]
+    width : array_like
+        Wheel width, b. [m]
+    cohesion : array_like
+        Soil cohesion, c. [Pa]
+    friction_angle : array_like
+        Angle of internal friction, phi. [rad]
+    shear_modulus : array_like
+        Coefficient of soil slip K > 0. [m]
+    grouser_height : array_like
+        Grouser height h_g >= 0. [m]
+    grousers_in_contact : array_like
+        Grousers in contact N_g, eq. (27). [-]
+
+    Returns
+    -------
+    float or ndarray
+        Tractive force H, positive forward. [N]
+    """
+    area = contact_area(contact_length, width)
+    ideal = grouser_ideal_tractive_force(area, normal_load, width, cohesion, friction_angle,
+                                         grouser_height, grousers_in_contact)
+    return ideal * shear_displacement_factor(slip, contact_length, shear_modulus)
