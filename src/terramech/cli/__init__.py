@@ -1,0 +1,75 @@
+"""The ``terramech`` command line: ``terramech SUBCOMMAND ...`` (also ``python -m terramech``).
+
+Each subcommand lives in its own module of this package and exposes
+``register(subparsers)``, which adds its parser and sets ``handler``.  A mistake of
+the user's (bad option value, bad config) exits with status 2 and one line on
+stderr; Ctrl-C exits with 130; no traceback is shown for either.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from ..errors import TerramechError
+
+__all__ = ["main", "ArgumentParser", "UsageError"]
+
+# Subcommand modules, in the order ``terramech --help`` lists them.
+SUBCOMMANDS = ("run", "scenarios", "wheel", "soils")
+
+
+class UsageError(Exception):
+    """A bad command line; the message is printed as one line and the exit status is 2."""
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse that reports errors as one line (``terramech wheel: error: ...``) with status 2."""
+
+    def error(self, message):
+        raise UsageError(f"{self.prog}: error: {message}")
+
+
+def build_parser() -> ArgumentParser:
+    from .. import __version__
+
+    parser = ArgumentParser(
+        prog="terramech",
+        description="Wheel-soil interaction and rover mobility after NASA's LTV terramechanics white paper.",
+    )
+    parser.add_argument("--version", action="version", version=f"terramech {__version__}")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=ArgumentParser)
+    for name in SUBCOMMANDS:
+        try:
+            module = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as error:
+            if error.name == f"{__name__}.{name}":
+                continue  # a subcommand not built yet
+            raise
+        module.register(subparsers)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Entry point of the ``terramech`` console script; returns the exit status."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if not getattr(args, "handler", None):
+            parser.print_help(sys.stderr)
+            return 2
+        return int(args.handler(args) or 0)
+    except UsageError as error:
+        print(str(error).replace("\n", " "), file=sys.stderr)
+        return 2
+    except TerramechError as error:
+        prog = f"terramech {getattr(args, 'command', '') or ''}".strip()
+        for line in str(error).splitlines() or [""]:
+            print(f"{prog}: error: {line}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("terramech: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0

@@ -1,0 +1,107 @@
+"""The unit boundary: quantities written with units (configs, presets, CLI) become SI floats.
+
+This is the only module that parses units.  Everything past it is SI and radians.
+Uses pint, loaded on first use so that importing terramech stays fast.
+
+>>> to_si("81.8 cm", "m")
+0.818
+>>> to_si("33 deg", "rad")    # doctest: +ELLIPSIS
+0.5759...
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+
+from .errors import ParameterError
+
+__all__ = ["to_si", "format_quantity", "registry"]
+
+
+@cache
+def registry():
+    """The shared pint UnitRegistry (created on first use)."""
+    import pint
+
+    ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+    return ureg
+
+
+def to_si(value, unit: str, *, field: str = "value", where: str = "") -> float:
+    """``value`` (a string such as ``"2 cm"``, or a number) converted to ``unit``.
+
+    Parameters
+    ----------
+    value : str or float
+        The quantity.  A bare number is accepted only for dimensionless ``unit``
+        (``""``); a dimensional quantity must carry its unit.
+    unit : str
+        The SI unit wanted (``"m"``, ``"N"``, ``"rad"``, ``"N/m^2"``, ``""`` for none).
+    field : str
+        The name to put in an error message (option or config key).
+    where : str
+        A prefix for error messages (file and section).
+
+    Returns
+    -------
+    float
+        The magnitude in ``unit``.
+
+    Raises
+    ------
+    ParameterError
+        Unparsable text, a missing or wrong unit, or a non-finite value.
+    """
+    prefix = f"{where} " if where else ""
+    if isinstance(value, bool):
+        raise ParameterError(f"{prefix}{field} = {value!r} is not a quantity", field=field, value=value)
+    dimensionless = unit in ("", "1", "dimensionless")
+    if isinstance(value, (int, float)):
+        if not dimensionless:
+            raise ParameterError(
+                f"{prefix}{field} = {value!r} has no unit; write it with one, e.g. \"{value} {unit}\"",
+                field=field, value=value)
+        magnitude = float(value)
+    elif isinstance(value, str):
+        magnitude = _parse(value, unit, dimensionless, field, prefix)
+    else:
+        raise ParameterError(
+            f"{prefix}{field} = {value!r} must be a number or a quantity string such as \"2 cm\"",
+            field=field, value=value)
+    if not math.isfinite(magnitude):
+        raise ParameterError(f"{prefix}{field} = {value!r} is not a finite number", field=field, value=value)
+    return magnitude
+
+
+def _parse(text: str, unit: str, dimensionless: bool, field: str, prefix: str) -> float:
+    import tokenize
+
+    import pint
+
+    ureg = registry()
+    stripped = text.strip().replace("%", " percent")
+    try:
+        quantity = ureg.Quantity(stripped)
+    except (pint.errors.PintError, ValueError, TypeError, AttributeError, SyntaxError, tokenize.TokenError):
+        raise ParameterError(
+            f"{prefix}{field} = {text!r} is not a quantity pint can read; write a number and a unit, "
+            f"e.g. \"1 {unit or ''}\"".rstrip(), field=field, value=text) from None
+    target = ureg.Quantity(1.0, unit) if not dimensionless else ureg.Quantity(1.0)
+    if quantity.unitless and not dimensionless:
+        raise ParameterError(
+            f"{prefix}{field} = {text!r} has no unit; write it with one, e.g. \"{text.strip()} {unit}\"",
+            field=field, value=text)
+    try:
+        return float(quantity.to(target.units).magnitude)
+    except pint.errors.DimensionalityError:
+        wanted = "a plain number" if dimensionless else f"a quantity convertible to {unit}"
+        raise ParameterError(
+            f"{prefix}{field} = {text!r} has the wrong unit; expected {wanted}",
+            field=field, value=text) from None
+
+
+def format_quantity(value: float, unit: str, digits: int = 6) -> str:
+    """``"0.818 m"``: a float and its unit for messages and reports."""
+    text = f"{value:.{digits}g}"
+    return f"{text} {unit}".rstrip()
