@@ -54,6 +54,7 @@ def build_parser() -> ArgumentParser:
 def main(argv=None) -> int:
     """Entry point of the ``terramech`` console script; returns the exit status."""
     parser = build_parser()
+    args = None
     try:
         args = parser.parse_args(argv)
         if not getattr(args, "handler", None):
