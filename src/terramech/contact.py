@@ -77,7 +77,9 @@ class WheelSoilContact:
         D, b = wheel.diameter, wheel.width
         z = f.sinkage(normal_load, D, b, soil.k_c, soil.k_phi, soil.n)
         alpha = f.angle_of_attack(z, D)
-        length = f.contact_length(z, D)
+        # f.contact_length(z, D) is (D / 2) f.angle_of_attack(z, D), eq. (24) = (D / 2) x eq. (18);
+        # the same product, bit for bit, without computing the arccos a second time.
+        length = 0.5 * D * alpha
         area = f.contact_area(length, b)
         safe = f.safe_load(area, z, b, soil.cohesion, unit_weight, soil.N_c, soil.N_q, soil.N_gamma)
         return ContactState(

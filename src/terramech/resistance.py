@@ -165,15 +165,16 @@ class WheelResistance:
         rolling = f.rolling_resistance(normal_load, coefficient)
         total = compression + bull + rolling
 
+        # Eq. (23) and eq. (26) are an ideal thrust times the slip bracket; f.smooth_tractive_force
+        # and f.grouser_tractive_force compute exactly ``ideal * f.shear_displacement_factor(...)``.
+        # The ideal thrust is the same at every slip, so it is computed once for the three outputs.
         if wheel.has_grousers:
-            h, n_g = wheel.grouser_height, state.grousers_in_contact
-            ideal = f.grouser_ideal_tractive_force(area, normal_load, b, c, phi, h, n_g)
-            tractive = f.grouser_tractive_force(slip, normal_load, length, b, c, phi, shear_modulus, h, n_g)
-            most = f.grouser_tractive_force(1.0, normal_load, length, b, c, phi, shear_modulus, h, n_g)
+            ideal = f.grouser_ideal_tractive_force(area, normal_load, b, c, phi, wheel.grouser_height,
+                                                   state.grousers_in_contact)
         else:
             ideal = f.ideal_tractive_force(area, normal_load, c, phi)
-            tractive = f.smooth_tractive_force(slip, normal_load, length, b, c, phi, shear_modulus)
-            most = f.smooth_tractive_force(1.0, normal_load, length, b, c, phi, shear_modulus)
+        tractive = ideal * f.shear_displacement_factor(slip, length, shear_modulus)
+        most = ideal * f.shear_displacement_factor(1.0, length, shear_modulus)
 
         forces = WheelForces(
             slip=slip, normal_load=normal_load, sinkage=z, compression=compression, bulldozing=bull,

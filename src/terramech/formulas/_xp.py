@@ -61,6 +61,10 @@ class _Scalar:
         return bool(a and b)
 
     @staticmethod
+    def piecewise(x, condition, f_true, f_false):
+        return f_true(x) if condition else f_false(x)
+
+    @staticmethod
     def asarray(x):
         return x
 
@@ -86,6 +90,34 @@ class _Vector:
     sign = staticmethod(np.sign)
     clip = staticmethod(np.clip)
     logical_and = staticmethod(np.logical_and)
+
+    @staticmethod
+    def piecewise(x, condition, f_true, f_false):
+        """``f_true(x)`` where ``condition``, ``f_false(x)`` elsewhere, each computed only where needed.
+
+        The result equals ``np.where(condition, f_true(x), f_false(x))`` element for
+        element, without evaluating ``f_false`` on the whole array: when every element
+        takes ``f_true`` (the common case) ``f_false`` is not called at all, otherwise
+        only on the elements that take it.  ``f_true`` is evaluated on every element
+        with floating-point warnings silenced, as its values where ``condition`` is
+        false are discarded (a division that is 0/0 there, say).  ``f_false`` must be
+        elementwise in ``x`` alone (it may close over scalars, not arrays).
+        """
+        x = np.asarray(x, dtype=float)
+        condition = np.asarray(condition)
+        if condition.all():
+            return f_true(x)
+        if not condition.any():
+            return f_false(x)
+        with np.errstate(all="ignore"):
+            result = f_true(x)
+        if np.shape(result) != x.shape or condition.shape != x.shape:
+            return np.where(condition, result, f_false(x))
+        if result is x or not (isinstance(result, np.ndarray) and result.flags.writeable):
+            result = np.array(result, dtype=float)  # never write into the caller's array
+        other = ~condition
+        result[other] = f_false(x[other])
+        return result
 
     @staticmethod
     def asarray(x):

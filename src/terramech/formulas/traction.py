@@ -125,10 +125,12 @@ def shear_displacement_factor(slip, contact_length, shear_modulus):
     xp = namespace(slip, contact_length, shear_modulus)
     s = xp.asarray(slip)
     x = xp.abs(s) * contact_length / shear_modulus
-    large = x >= _SERIES_BELOW
-    closed = 1.0 + xp.expm1(-x) / xp.where(large, x, 1.0)
-    series = x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x * (1.0 / 120.0 - x / 720.0))))
-    return xp.sign(s) * xp.where(large, closed, series)
+    bracket = xp.piecewise(
+        x, x >= _SERIES_BELOW,
+        lambda x: 1.0 + xp.expm1(-x) / x,  # the closed form
+        lambda x: x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x * (1.0 / 120.0 - x / 720.0)))),  # its series
+    )
+    return xp.sign(s) * bracket
 
 
 def ideal_tractive_force(contact_area, normal_load, cohesion, friction_angle):
