@@ -1,0 +1,377 @@
+"""``terramech wheel``: every quantity of one wheel on one soil at one load and slip.
+
+The options carry units (``--diameter "81.8 cm"``); they are converted once, with
+:func:`terramech.units.to_si`, and a bad value is reported as one line that names
+the option.  With no options the wheel is an Apollo LRV wheel on the white paper's
+lunar soil.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+
+from ..errors import ParameterError, suggest
+from ..units import to_si
+
+__all__ = ["register", "run", "LRV_WHEEL"]
+
+# The default wheel: Apollo Lunar Roving Vehicle.  Diameter and width are the
+# LRV's 32.2 in x 9 in wire-mesh wheel (as in the white paper's ERRATA "known
+# limits").  The two rolling coefficients are estimates, not measured values.
+LRV_WHEEL = {
+    "diameter": "0.818 m",
+    "width": "0.23 m",
+    "rolling_coefficient": "0.05",          # estimate (brakes released)
+    "braked_rolling_coefficient": "0.2",    # estimate (brakes engaged)
+}
+# 700 kg loaded LRV x lunar gravity 1.62 m/s^2 / 4 wheels = 283.5 N.
+LRV_WHEEL_LOAD = "283.5 N"
+DEFAULT_SOIL = "lunar-white-paper"
+DEFAULT_SLIP = "0.2"
+
+# Each option: (dest, flag, SI unit, which object it belongs to).  The unit of
+# k_c and k_phi depends on n and is filled in by the handler.
+_WHEEL_OPTIONS = (
+    ("diameter", "--diameter", "m"),
+    ("width", "--width", "m"),
+    ("rolling_coefficient", "--rolling-coefficient", ""),
+    ("braked_rolling_coefficient", "--braked-rolling-coefficient", ""),
+    ("grouser_height", "--grouser-height", "m"),
+)
+_SOIL_OPTIONS = (
+    ("n", "--n", ""),
+    ("k_c", "--k-c", None),
+    ("k_phi", "--k-phi", None),
+    ("cohesion", "--cohesion", "Pa"),
+    ("friction_angle", "--friction-angle", "rad"),
+    ("unit_weight", "--unit-weight", "N/m^3"),
+    ("shear_modulus", "--shear-modulus", "m"),
+)
+# Field of a ParameterError -> the option that set it.
+_OPTION_OF_FIELD = {dest: flag for dest, flag, _ in _WHEEL_OPTIONS + _SOIL_OPTIONS}
+_OPTION_OF_FIELD.update({"grouser_count": "--grousers", "normal_load": "--load", "slip": "--slip",
+                         "preset": "--soil", "N_q": "--friction-angle", "N_c": "--friction-angle",
+                         "N_gamma": "--friction-angle", "K_c": "--friction-angle",
+                         "K_gamma": "--friction-angle"})
+
+
+def register(subparsers) -> None:
+    """Add ``terramech wheel`` to the command line."""
+    parser = subparsers.add_parser(
+        "wheel",
+        help="report sinkage, resistances and traction of one wheel",
+        description=(
+            "Report every quantity of the white paper's wheel-soil model for one wheel, soil, load and "
+            "slip: sinkage (eq. 8), contact geometry (eqs. 18, 19, 24), safe load (eq. 11), resistances "
+            "(eqs. 7, 15, 17), tractive force (eqs. 23, 25, 26) and drawbar pull. Quantities take units "
+            "('81.8 cm', '33 deg', '1.4 kN/m^2'). With no options: an Apollo LRV wheel on the paper's "
+            "lunar soil at 283.5 N and 20 % slip."),
+        epilog="Bad values exit with status 2 and one line naming the option. `terramech soils` lists the presets.",
+    )
+    wheel = parser.add_argument_group("wheel (default: Apollo LRV wheel)")
+    wheel.add_argument("--diameter", default=LRV_WHEEL["diameter"], metavar="LENGTH",
+                       help="wheel diameter D (default: %(default)s, LRV)")
+    wheel.add_argument("--width", default=LRV_WHEEL["width"], metavar="LENGTH",
+                       help="wheel width b (default: %(default)s, LRV)")
+    wheel.add_argument("--rolling-coefficient", default=LRV_WHEEL["rolling_coefficient"], metavar="NUMBER",
+                       help="rolling friction coefficient c_f with brakes released, eq. 15 "
+                            "(default: %(default)s, an estimate)")
+    wheel.add_argument("--braked-rolling-coefficient", default=LRV_WHEEL["braked_rolling_coefficient"],
+                       metavar="NUMBER",
+                       help="rolling friction coefficient c_f with brakes engaged, eq. 15 "
+                            "(default: %(default)s, an estimate)")
+    wheel.add_argument("--grousers", default="0", metavar="COUNT",
+                       help="number of grousers N on the wheel, eq. 27 (default: %(default)s, smooth wheel)")
+    wheel.add_argument("--grouser-height", default="0 m", metavar="LENGTH",
+                       help="grouser height h_g, eq. 26 (default: %(default)s)")
+
+    soil = parser.add_argument_group("soil (default: preset lunar-white-paper; overrides replace preset values)")
+    soil.add_argument("--soil", default=DEFAULT_SOIL, metavar="PRESET",
+                      help="soil preset name (default: %(default)s; see `terramech soils`)")
+    soil.add_argument("--n", metavar="NUMBER", help="exponent of sinkage n, 0 < n < 3")
+    soil.add_argument("--k-c", metavar="QUANTITY", help="cohesive modulus k_c, unit N/m^(n+1) (n=1: N/m^2)")
+    soil.add_argument("--k-phi", metavar="QUANTITY", help="frictional modulus k_phi, unit N/m^(n+2) (n=1: N/m^3)")
+    soil.add_argument("--cohesion", metavar="PRESSURE", help="cohesion c, e.g. '170 Pa'")
+    soil.add_argument("--friction-angle", metavar="ANGLE", help="angle of internal friction phi, e.g. '33 deg'")
+    soil.add_argument("--unit-weight", metavar="QUANTITY", help="soil weight density gamma, e.g. '2470 N/m^3'")
+    soil.add_argument("--shear-modulus", metavar="LENGTH", help="coefficient of soil slip K, e.g. '1.8 cm'")
+
+    state = parser.add_argument_group("load and motion")
+    state.add_argument("--load", default=LRV_WHEEL_LOAD, metavar="FORCE",
+                       help="normal load W on the wheel (default: %(default)s = 700 kg LRV x 1.62 m/s^2 / 4 wheels)")
+    state.add_argument("--slip", default=DEFAULT_SLIP, metavar="RATIO",
+                       help="slip s in [-1, 1], eq. 22; negative is braking (default: %(default)s; '20%%' works)")
+    state.add_argument("--bulldozing", action=argparse.BooleanOptionalAction, default=True,
+                       help="the wheel bulldozes soil, eq. 17 (a leading wheel; default: on)")
+    state.add_argument("--braked", action="store_true",
+                       help="brakes engaged: use the braked rolling coefficient (default: released)")
+
+    output = parser.add_argument_group("output")
+    output.add_argument("--json", action="store_true",
+                        help="print one JSON object (WheelForces fields, SI) instead of the report")
+    output.add_argument("--plot", metavar="FILE.png",
+                        help="also draw drawbar pull, tractive force and total resistance against slip")
+    parser.set_defaults(handler=run)
+
+
+# --------------------------------------------------------------------------- conversion
+
+
+def _angle(value, flag):
+    """An angle in radians; a bare number is refused with a hint to write degrees."""
+    try:
+        bare = float(value)
+    except ValueError:
+        return to_si(value, "rad", field=flag)
+    raise ParameterError(
+        f"{flag} = {value!r} has no unit; angles need one: did you mean \"{bare:g} deg\"?",
+        field=flag, value=value)
+
+
+def _count(value, flag):
+    number = to_si(value, "", field=flag)
+    if not number.is_integer() or number < 0:
+        raise ParameterError(f"{flag} = {value!r} must be a whole number >= 0", field=flag, value=value)
+    return int(number)
+
+
+def _power_unit(n_plus):
+    """``N/m^2`` or ``N/m^2.1``: the unit of k_c (``n + 1``) or k_phi (``n + 2``), exponent exact."""
+    return f"N/m^{int(n_plus)}" if float(n_plus).is_integer() else f"N/m^{n_plus!r}"
+
+
+def _display_power(n_plus):
+    return f"N/m^{n_plus:g}"
+
+
+def _reword(error: ParameterError, args) -> ParameterError:
+    """The library's error, prefixed with the option it came from, on one line.
+
+    Sentences written for Python callers ("... in the Python API; did you mean
+    math.radians(...)") are dropped: on the command line every value has a unit.
+    """
+    flag = _OPTION_OF_FIELD.get(error.field or "")
+    text = " ".join(str(error).split())
+    sentences = re.split(r"(?<=[.?!])\s+", text)  # a wrong split is harmless: kept pieces are rejoined
+    text = " ".join(s for s in sentences if "Python API" not in s and "SoilParameter.from_preset(" not in s)
+    if error.field == "friction_angle" and isinstance(error.value, float):
+        text += f" That is {math.degrees(error.value):.6g} deg; allowed [0, 90) deg."
+    if flag is None:
+        return ParameterError(text, field=error.field, value=error.value)
+    raw = getattr(args, flag.lstrip("-").replace("-", "_"), None)
+    shown = f"{flag} {raw!r}" if raw is not None else flag
+    return ParameterError(f"{shown}: {text}", field=flag, value=raw)
+
+
+def build(args):
+    """``(resistance, normal_load, slip)`` from parsed arguments; ParameterError names the option."""
+    from ..contact import WheelSoilContact
+    from ..resistance import WheelResistance
+    from ..soil import SoilParameter, soil_presets
+    from ..wheel import WheelParameter
+
+    presets = soil_presets()
+    if args.soil not in presets:
+        hint = suggest(args.soil, presets) or ";"
+        raise ParameterError(f"--soil {args.soil!r} is not a soil preset{hint} known presets: {', '.join(presets)}",
+                             field="--soil", value=args.soil)
+    preset = presets[args.soil]
+
+    wheel_values = {dest: to_si(getattr(args, dest), unit, field=flag) for dest, flag, unit in _WHEEL_OPTIONS}
+    wheel_values["grouser_count"] = _count(args.grousers, "--grousers")
+
+    overrides = {}
+    n = preset.n
+    if args.n is not None:
+        n = overrides["n"] = to_si(args.n, "", field="--n")
+    for dest, flag, unit in _SOIL_OPTIONS:
+        value = getattr(args, dest)
+        if value is None or dest == "n":
+            continue
+        if dest == "friction_angle":
+            overrides[dest] = _angle(value, flag)
+        else:
+            if dest == "k_c":
+                unit = _power_unit(n + 1.0)
+            elif dest == "k_phi":
+                unit = _power_unit(n + 2.0)
+            overrides[dest] = to_si(value, unit, field=flag)
+
+    normal_load = to_si(args.load, "N", field="--load")
+    if normal_load < 0.0:
+        raise ParameterError(f"--load {args.load!r} is negative; the normal load on a wheel is >= 0 N "
+                             "(0 N: the wheel is off the ground)", field="--load", value=args.load)
+    slip = to_si(args.slip, "", field="--slip")
+    if wheel_values["grouser_height"] > 0.0 and wheel_values["grouser_count"] == 0:
+        raise ParameterError(f"--grouser-height {args.grouser_height!r} needs --grousers COUNT (the number of "
+                             "grousers on the wheel); without it the wheel is smooth", field="--grouser-height",
+                             value=args.grouser_height)
+
+    try:
+        soil = SoilParameter.from_preset(args.soil, **overrides)
+        wheel = WheelParameter(**wheel_values)
+    except ParameterError as error:
+        raise _reword(error, args) from None
+    _require_optional_soil_values(soil, args.soil)
+    resistance = WheelResistance(WheelSoilContact(soil, wheel))
+    return resistance, normal_load, slip
+
+
+# Optional soil values (blank in some presets) that a wheel report needs.
+_NEEDED = (
+    ("unit_weight", "--unit-weight", "N/m^3", "the safe load (eq. 11) and bulldozing (eq. 17)"),
+    ("shear_modulus", "--shear-modulus", "m", "the tractive force (eq. 23)"),
+)
+
+
+def _require_optional_soil_values(soil, preset_name):
+    missing = [row for row in _NEEDED if getattr(soil, row[0]) is None]
+    if not missing:
+        return
+    flags = " and ".join(flag for _, flag, _, _ in missing)
+    fields = " and no ".join(field for field, _, _, _ in missing)
+    uses = "; ".join(f"{field} for {use}" for field, _, _, use in missing)
+    example = " ".join(f'{flag} "VALUE {unit}"' for _, flag, unit, _ in missing)
+    raise ParameterError(
+        f"{flags} {'is' if len(missing) == 1 else 'are'} needed: soil preset {preset_name!r} has no {fields} "
+        f"(its source gives none; {uses}); pass {example}", field=missing[0][1])
+
+
+def evaluate(args):
+    """``(resistance, forces)`` for parsed arguments; ParameterError names the option."""
+    resistance, normal_load, slip = build(args)
+    try:
+        forces = resistance.evaluate(normal_load, slip=slip, bulldozing=args.bulldozing, braked=args.braked)
+    except ParameterError as error:
+        raise _reword(error, args) from None
+    return resistance, forces
+
+
+# --------------------------------------------------------------------------- output
+
+# (field, symbol, unit, equation) in the order of the report; None starts a section.
+_REPORT_ROWS = (
+    ("contact", None, None, None),
+    ("sinkage", "z", "m", "eq. 8"),
+    ("contact_angle", "alpha", "rad", "eq. 18"),
+    ("contact_length", "l", "m", "eq. 24"),
+    ("contact_area", "A", "m^2", "A = b l"),
+    ("rupture_length", "l_0", "m", "eq. 19"),
+    ("safe_load", "W_s", "N", "eq. 11"),
+    ("grousers_in_contact", "N_g", "-", "eq. 27"),
+    ("resistance (opposes motion)", None, None, None),
+    ("compression", "R_c", "N", "eq. 7"),
+    ("bulldozing", "R_b", "N", "eq. 17"),
+    ("rolling", "R_r", "N", "eq. 15"),
+    ("total_resistance", "R", "N", "R_c + R_b + R_r"),
+    ("traction (positive forward)", None, None, None),
+    ("tractive_force", "H", "N", "eq. {H}"),
+    ("max_tractive_force", "H(s=1)", "N", "eq. {H} at s = 1"),
+    ("ideal_tractive_force", "H_ideal", "N", "{ideal}"),
+    ("drawbar_pull", "DP", "N", "H - R"),
+)
+
+
+def _as_json(forces, resistance, args) -> dict:
+    data = {}
+    for name, value in forces.as_dict().items():
+        data[name] = bool(value) if name in ("overloaded", "embedded") else float(value)
+    soil, wheel = resistance.soil, resistance.wheel
+    data["soil"] = {"name": soil.name, **soil.as_dict(), "source": soil.source}
+    data["wheel"] = wheel.as_dict()
+    data["conditions"] = {"bulldozing": bool(args.bulldozing), "braked": bool(args.braked)}
+    return data
+
+
+def _number(value) -> str:
+    return f"{float(value):.6g}"
+
+
+def format_report(forces, resistance, args) -> str:
+    """The human-readable report of ``terramech wheel``."""
+    soil, wheel = resistance.soil, resistance.wheel
+    default_wheel = all(getattr(args, d) == LRV_WHEEL[d] for d in LRV_WHEEL) and args.grousers == "0"
+    n = soil.n
+    lines = []
+    label = "Apollo LRV wheel (default)" if default_wheel else "wheel"
+    grousers = (f"{wheel.grouser_count} grousers, h_g = {_number(wheel.grouser_height)} m"
+                if wheel.has_grousers else "smooth (no grousers)")
+    lines.append(f"{label}: D = {_number(wheel.diameter)} m, b = {_number(wheel.width)} m, {grousers}, "
+                 f"c_f = {_number(wheel.rolling_coefficient)} released / "
+                 f"{_number(wheel.braked_rolling_coefficient)} braked")
+    changed = [flag for dest, flag, _ in _SOIL_OPTIONS if getattr(args, dest) is not None]
+    lines.append(f"soil: {soil.name}" + (f" with {', '.join(changed)} overridden" if changed else ""))
+    lines.append(f"  n = {_number(n)}, k_c = {_number(soil.k_c)} {_display_power(n + 1)}, "
+                 f"k_phi = {_number(soil.k_phi)} {_display_power(n + 2)}, c = {_number(soil.cohesion)} Pa, "
+                 f"phi = {_number(math.degrees(soil.friction_angle))} deg, "
+                 f"gamma = {_number(soil.unit_weight)} N/m^3, K = {_number(soil.shear_modulus)} m")
+    lines.append(f"  source: {soil.source}")
+    lines.append(f"load W = {_number(forces.normal_load)} N, slip s = {_number(forces.slip)}, "
+                 f"bulldozing {'on (leading wheel)' if args.bulldozing else 'off (trailing wheel)'}, "
+                 f"brakes {'engaged' if args.braked else 'released'}")
+    lines.append("")
+    width = max(len(r[0]) for r in _REPORT_ROWS if r[1])
+    equations = ({"H": "26", "ideal": "eq. 26, first bracket"} if wheel.has_grousers
+                 else {"H": "23", "ideal": "eq. 25"})
+    header = f"  {'quantity':<{width}}  {'symbol':<8} {'value':>12}  {'unit':<5} equation"
+    lines.append(header)
+    for name, symbol, unit, equation in _REPORT_ROWS:
+        if symbol is None:
+            lines.append(name)
+            continue
+        value = getattr(forces, name)
+        equation = equation.format(**equations)
+        note = ""
+        if name == "contact_angle":
+            note = f"  ({math.degrees(value):.4g} deg)"
+        elif name == "drawbar_pull" and value < 0.0:
+            note = "  (negative: resistance exceeds thrust)"
+        lines.append(f"  {name:<{width}}  {symbol:<8} {_number(value):>12}  {unit:<5} {equation}{note}")
+    lines.append("soil constants (from phi, ERRATA #2)")
+    for name, equation in (("N_q", "eq. 12"), ("N_c", "eq. 13"), ("N_gamma", "eq. 14"),
+                           ("K_c", "eq. 20"), ("K_gamma", "eq. 21")):
+        lines.append(f"  {name:<{width}}  {name:<8} {_number(getattr(soil, name)):>12}  {'-':<5} {equation}")
+    lines.append("flags")
+    relation = ">" if forces.overloaded else "<="
+    lines.append(f"  {'overloaded':<{width}}  {'yes' if forces.overloaded else 'no':<8} "
+                 f"W = {_number(forces.normal_load)} N {relation} W_s = {_number(forces.safe_load)} N (eq. 11)")
+    lines.append(f"  {'embedded':<{width}}  {'yes' if forces.embedded else 'no':<8} "
+                 f"z = {_number(forces.sinkage)} m {'>=' if forces.embedded else '<'} D/2 = {_number(wheel.radius)} m"
+                 + (" (geometry clamped, ERRATA #16)" if forces.embedded else ""))
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    """Handler of ``terramech wheel``."""
+    resistance, forces = evaluate(args)
+    if args.plot:
+        _plot(resistance, forces, args)
+    if args.json:
+        print(json.dumps(_as_json(forces, resistance, args), indent=2))
+    else:
+        print(format_report(forces, resistance, args))
+        if args.plot:
+            print(f"\nplot: {args.plot}")
+    return 0
+
+
+def _plot(resistance, forces, args) -> None:
+    from .. import plotting
+    from . import UsageError
+
+    try:
+        plotting.plot_slip_curves(resistance, forces.normal_load, args.plot, bulldozing=args.bulldozing,
+                                  braked=args.braked, slip=forces.slip)
+    except ImportError as error:
+        if str(error) != plotting.MISSING_MATPLOTLIB:
+            raise
+        raise UsageError(f"terramech wheel: error: --plot needs matplotlib, which is not installed; "
+                         f'pip install "terramech[plot]"') from None
+    except ValueError as error:
+        raise UsageError(f"terramech wheel: error: --plot {error}") from None
+    except OSError as error:
+        reason = error.strerror or str(error)
+        raise UsageError(f"terramech wheel: error: --plot {args.plot!r}: cannot write the plot: {reason}") from None

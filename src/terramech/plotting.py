@@ -1,0 +1,127 @@
+"""Plots of terramech results (matplotlib, an optional dependency: ``pip install "terramech[plot]"``).
+
+matplotlib is imported inside the functions that draw, so importing terramech never
+needs it.  Figures are drawn with the object-oriented API on the Agg canvas, without
+pyplot: no global backend is switched and no figure is left open.
+"""
+
+from __future__ import annotations
+
+import os
+import uuid
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["MISSING_MATPLOTLIB", "plot_slip_curves", "save_figure"]
+
+MISSING_MATPLOTLIB = 'plotting needs matplotlib, which is not installed; pip install "terramech[plot]"'
+
+
+def _matplotlib():
+    """``(Figure, FigureCanvasAgg)``, or an ImportError that says how to install matplotlib."""
+    try:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+    except ImportError as error:
+        raise ImportError(MISSING_MATPLOTLIB, name=error.name) from error
+    return Figure, FigureCanvasAgg
+
+
+def save_figure(figure, path) -> Path:
+    """Write ``figure`` to ``path`` atomically and return the path.
+
+    The image is written to a hidden temporary file beside ``path`` and moved over
+    it with :func:`os.replace`, so a reader never sees a half-written file.  The
+    format follows the suffix (``.png``, ``.svg``, ``.pdf``, ...).
+
+    Raises
+    ------
+    ValueError
+        The suffix is not a format matplotlib can write.
+    OSError
+        The file cannot be written (missing directory, no permission).
+    """
+    _, FigureCanvasAgg = _matplotlib()
+    path = Path(path)
+    canvas = FigureCanvasAgg(figure)
+    fmt = path.suffix.lstrip(".").lower()
+    supported = canvas.get_supported_filetypes()
+    if fmt not in supported:
+        raise ValueError(f"{str(path)!r}: cannot write a plot as {fmt or 'a file without a suffix'!r}; "
+                         f"use one of {', '.join('.' + s for s in sorted(supported))}")
+    temporary = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
+    try:
+        with open(temporary, "xb") as stream:  # "x": never clobber; mode follows the umask
+            figure.savefig(stream, format=fmt)
+        os.replace(temporary, path)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
+    return path
+
+
+def plot_slip_curves(resistance, normal_load, path, *, bulldozing=True, braked=False, slip=None,
+                     title=None, points=401) -> Path:
+    """Draw drawbar pull, tractive force and total resistance of a wheel against slip.
+
+    Slip runs from -1 (locked wheel sliding) through 0 to 1 (spinning in place),
+    see ERRATA #3; tractive force is odd in slip (ERRATA #4).
+
+    Parameters
+    ----------
+    resistance : WheelResistance
+        The wheel on its soil.
+    normal_load : float
+        Load on the wheel normal to the ground, W. [N]
+    path : str or os.PathLike
+        Image file to write; the format follows the suffix (``.png``).
+    bulldozing : bool
+        Whether the wheel bulldozes (a leading wheel, ERRATA #13).
+    braked : bool
+        Whether the brakes are engaged (selects the rolling coefficient, eq. 15).
+    slip : float, optional
+        An operating point to mark on the curves. [-]
+    title : str, optional
+        Figure title; a description of wheel, soil and load if omitted.
+    points : int
+        Number of slip values on [-1, 1].
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``, written atomically (see :func:`save_figure`).
+    """
+    Figure, _ = _matplotlib()
+    slips = np.linspace(-1.0, 1.0, int(points))
+    forces = resistance.evaluate(normal_load, slip=slips, bulldozing=bulldozing, braked=braked)
+
+    figure = Figure(figsize=(7.5, 4.8), dpi=120, layout="constrained")
+    axes = figure.add_subplot()
+    axes.axhline(0.0, color="0.35", linewidth=0.8, zorder=1)
+    axes.axvline(0.0, color="0.35", linewidth=0.8, zorder=1)
+    equation = "(26), grousers" if resistance.wheel.has_grousers else "(23)"
+    curves = (
+        ("drawbar_pull", "drawbar pull $DP = H - R$", "tab:blue", "-"),
+        ("tractive_force", f"tractive force $H$, eq. {equation}", "tab:green", "--"),
+        ("total_resistance", "total resistance $R = R_c + R_b + R_r$", "tab:red", ":"),
+    )
+    for name, label, color, style in curves:
+        axes.plot(slips, getattr(forces, name), style, color=color, linewidth=1.8, label=label, zorder=3)
+    if slip is not None:
+        here = resistance.evaluate(normal_load, slip=float(slip), bulldozing=bulldozing, braked=braked)
+        for name, _, color, _ in curves:
+            axes.plot([here.slip], [getattr(here, name)], "o", color=color, markersize=5, zorder=4)
+        axes.annotate(f"s = {here.slip:g}\nDP = {here.drawbar_pull:.1f} N", (here.slip, here.drawbar_pull),
+                      xytext=(8, -26), textcoords="offset points", fontsize=8, color="tab:blue")
+    axes.set_xlim(-1.0, 1.0)
+    axes.set_xlabel("slip $s$ [-]   (negative: braking, positive: driving)")
+    axes.set_ylabel("force per wheel [N]")
+    if title is None:
+        wheel, soil = resistance.wheel, resistance.soil
+        title = (f"wheel D = {wheel.diameter:g} m, b = {wheel.width:g} m on {soil.name or 'soil'}, "
+                 f"W = {normal_load:g} N{', bulldozing' if bulldozing else ''}{', braked' if braked else ''}")
+    axes.set_title(title, fontsize=9)
+    axes.grid(True, color="0.9", linewidth=0.6, zorder=0)
+    axes.legend(loc="lower right", fontsize=8)
+    return save_figure(figure, path)
