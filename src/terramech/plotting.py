@@ -98,8 +98,8 @@ def plot_slip_curves(resistance, normal_load, path, *, bulldozing=True, braked=F
 
     figure = Figure(figsize=(7.5, 4.8), dpi=120, layout="constrained")
     axes = figure.add_subplot()
-    axes.axhline(0.0, color="0.35", linewidth=0.8, zorder=1)
-    axes.axvline(0.0, color="0.35", linewidth=0.8, zorder=1)
+    axes.axhline(0.0, color="0.25", linewidth=1.0, zorder=2)
+    axes.axvline(0.0, color="0.25", linewidth=1.0, zorder=2)
     equation = "(26), grousers" if resistance.wheel.has_grousers else "(23)"
     curves = (
         ("drawbar_pull", "drawbar pull $DP = H - R$", "tab:blue", "-"),
