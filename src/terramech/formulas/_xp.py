@@ -50,7 +50,9 @@ class _Scalar:
 
     @staticmethod
     def sign(x):
-        return (x > 0) - (x < 0)
+        # as numpy.sign: 1.0, -1.0, 0.0 (nan for nan).  Not ``(x > 0) - (x < 0)``, which
+        # raises TypeError for numpy scalars (numpy booleans cannot be subtracted).
+        return 1.0 if x > 0 else -1.0 if x < 0 else x * 0.0
 
     @staticmethod
     def clip(x, lo, hi):

@@ -117,7 +117,7 @@ def cohesive_deformation_modulus(friction_angle, N_c=None):
     xp = namespace(friction_angle, N_c)
     phi = xp.asarray(friction_angle)
     c = xp.cos(phi)
-    return (N_c - xp.tan(phi)) * c * c
+    return (xp.asarray(N_c) - xp.tan(phi)) * c * c
 
 
 def density_deformation_modulus(friction_angle, N_gamma=None):
@@ -180,5 +180,7 @@ def safe_load(contact_area, sinkage, width, cohesion, unit_weight, N_c, N_q, N_g
         Safe load W_s. [N]
     """
     xp = namespace(contact_area, sinkage, width, cohesion, unit_weight, N_c, N_q, N_gamma)
+    cohesion, unit_weight = xp.asarray(cohesion), xp.asarray(unit_weight)
+    N_c, N_q, N_gamma = xp.asarray(N_c), xp.asarray(N_q), xp.asarray(N_gamma)
     bearing = cohesion * N_c + unit_weight * (xp.asarray(sinkage) * N_q + 0.5 * xp.asarray(width) * N_gamma)
     return xp.asarray(contact_area) * bearing

@@ -197,7 +197,8 @@ def contact_length(sinkage, diameter):
     float or ndarray
         Contact length l in [0, pi D / 4]. [m]
     """
-    return 0.5 * diameter * angle_of_attack(sinkage, diameter)
+    xp = namespace(sinkage, diameter)
+    return 0.5 * xp.asarray(diameter) * angle_of_attack(sinkage, diameter)
 
 
 def contact_area(contact_length, width):
@@ -288,13 +289,15 @@ def bulldozing_resistance(
     alpha = xp.asarray(angle_of_attack)
     phi = xp.asarray(friction_angle)
     l0 = xp.asarray(rupture_length)
+    width, cohesion = xp.asarray(width), xp.asarray(cohesion)
+    unit_weight, K_c, K_gamma = xp.asarray(unit_weight), xp.asarray(K_c), xp.asarray(K_gamma)
     # b sin(alpha + phi) / (2 sin(alpha) cos(phi)) = (b / 2) (1 + tan(phi) / tan(alpha)) by the
     # angle-sum formula, for 0 < alpha <= pi/2: the printed factor, in the form that needs one
     # transcendental of an array instead of two (numpy's float64 sin is ~10x slower than tan).
     tan_phi = xp.tan(phi)
     wedge = xp.piecewise(
         alpha, alpha > 0.0,
-        lambda alpha: 0.5 * xp.asarray(width) * (1.0 + tan_phi / xp.tan(alpha)),
+        lambda alpha: 0.5 * width * (1.0 + tan_phi / xp.tan(alpha)),
         lambda alpha: 0.0 * alpha,  # the removable 0/0 at alpha = 0
     )
     front = wedge * (2.0 * z * cohesion * K_c + unit_weight * z * z * K_gamma)
@@ -325,7 +328,7 @@ def rolling_resistance(normal_load, rolling_coefficient):
         Rolling resistance R_r. [N]
     """
     xp = namespace(normal_load, rolling_coefficient)
-    return xp.maximum(xp.asarray(normal_load), 0.0) * rolling_coefficient
+    return xp.maximum(xp.asarray(normal_load), 0.0) * xp.asarray(rolling_coefficient)
 
 
 def gravitational_resistance(weight, slope):

@@ -98,7 +98,7 @@ def grousers_in_contact(grouser_count, contact_length, diameter):
         N_g, a real number (a fraction of a grouser is partly in the soil). [-]
     """
     xp = namespace(grouser_count, contact_length, diameter)
-    return xp.asarray(grouser_count) * contact_length / (xp.pi * diameter)
+    return xp.asarray(grouser_count) * xp.asarray(contact_length) / (xp.pi * xp.asarray(diameter))
 
 
 def shear_displacement_factor(slip, contact_length, shear_modulus):
@@ -124,7 +124,7 @@ def shear_displacement_factor(slip, contact_length, shear_modulus):
     """
     xp = namespace(slip, contact_length, shear_modulus)
     s = xp.asarray(slip)
-    x = xp.abs(s) * contact_length / shear_modulus
+    x = xp.abs(s) * xp.asarray(contact_length) / xp.asarray(shear_modulus)
     bracket = xp.piecewise(
         x, x >= _SERIES_BELOW,
         lambda x: 1.0 + xp.expm1(-x) / x,  # the closed form
@@ -157,7 +157,7 @@ def ideal_tractive_force(contact_area, normal_load, cohesion, friction_angle):
     """
     xp = namespace(contact_area, normal_load, cohesion, friction_angle)
     load = xp.maximum(xp.asarray(normal_load), 0.0)
-    return xp.asarray(contact_area) * cohesion + load * xp.tan(friction_angle)
+    return xp.asarray(contact_area) * xp.asarray(cohesion) + load * xp.tan(friction_angle)
 
 
 def grouser_ideal_tractive_force(
@@ -194,12 +194,13 @@ def grouser_ideal_tractive_force(
     xp = namespace(contact_area, normal_load, width, cohesion, friction_angle, grouser_height,
                    grousers_in_contact)
     load = xp.maximum(xp.asarray(normal_load), 0.0)
+    width, cohesion, n_g = xp.asarray(width), xp.asarray(cohesion), xp.asarray(grousers_in_contact)
     h = xp.asarray(grouser_height)
     ratio = h / width
     has_grousers = h > 0.0
     side = xp.where(has_grousers, 0.64 * ratio * xp.arctan(width / xp.where(has_grousers, h, 1.0)), 0.0)
     return (
-        xp.asarray(contact_area) * cohesion * (1.0 + 2.0 * ratio * grousers_in_contact)
+        xp.asarray(contact_area) * cohesion * (1.0 + 2.0 * ratio * n_g)
         + load * xp.tan(friction_angle) * (1.0 + side)
     )
 
