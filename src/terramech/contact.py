@@ -9,7 +9,7 @@ from .errors import check_finite
 from .soil import SoilParameter
 from .wheel import WheelParameter
 
-__all__ = ["ContactState", "WheelSoilContact"]
+__all__ = ["ContactState", "WheelSoilContact", "evaluate_contact"]
 
 
 @dataclass(slots=True)
@@ -72,25 +72,34 @@ class WheelSoilContact:
         return self._evaluate(normal_load)
 
     def _evaluate(self, normal_load) -> ContactState:
-        soil, wheel = self.soil, self.wheel
-        unit_weight = soil.require("unit_weight", "the safe load (eq. 11)")
-        D, b = wheel.diameter, wheel.width
-        z = f.sinkage(normal_load, D, b, soil.k_c, soil.k_phi, soil.n)
-        alpha = f.angle_of_attack(z, D)
-        # f.contact_length(z, D) is (D / 2) f.angle_of_attack(z, D), eq. (24) = (D / 2) x eq. (18);
-        # the same product, bit for bit, without computing the arccos a second time.
-        length = 0.5 * D * alpha
-        area = f.contact_area(length, b)
-        safe = f.safe_load(area, z, b, soil.cohesion, unit_weight, soil.N_c, soil.N_q, soil.N_gamma)
-        return ContactState(
-            normal_load=normal_load,
-            sinkage=z,
-            contact_angle=alpha,
-            contact_length=length,
-            contact_area=area,
-            rupture_length=f.rupture_length(z, soil.friction_angle),
-            safe_load=safe,
-            grousers_in_contact=f.grousers_in_contact(wheel.grouser_count, length, D),
-            overloaded=normal_load > safe,
-            embedded=z >= 0.5 * D,
-        )
+        self.soil.require("unit_weight", "the safe load (eq. 11)")
+        return evaluate_contact(self.soil, self.wheel, normal_load)
+
+
+def evaluate_contact(soil, wheel, normal_load) -> ContactState:
+    """The pipeline of :meth:`WheelSoilContact.evaluate` on any soil and wheel values (no checks).
+
+    ``soil`` and ``wheel`` need only the attributes of :class:`SoilParameter` and
+    :class:`WheelParameter`, and may hold arrays.
+    """
+    unit_weight = soil.unit_weight
+    D, b = wheel.diameter, wheel.width
+    z = f.sinkage(normal_load, D, b, soil.k_c, soil.k_phi, soil.n)
+    alpha = f.angle_of_attack(z, D)
+    # f.contact_length(z, D) is (D / 2) f.angle_of_attack(z, D), eq. (24) = (D / 2) x eq. (18);
+    # the same product, bit for bit, without computing the arccos a second time.
+    length = 0.5 * D * alpha
+    area = f.contact_area(length, b)
+    safe = f.safe_load(area, z, b, soil.cohesion, unit_weight, soil.N_c, soil.N_q, soil.N_gamma)
+    return ContactState(
+        normal_load=normal_load,
+        sinkage=z,
+        contact_angle=alpha,
+        contact_length=length,
+        contact_area=area,
+        rupture_length=f.rupture_length(z, soil.friction_angle),
+        safe_load=safe,
+        grousers_in_contact=f.grousers_in_contact(wheel.grouser_count, length, D),
+        overloaded=normal_load > safe,
+        embedded=z >= 0.5 * D,
+    )

@@ -79,6 +79,8 @@ def check_range(owner: str, field: str, value, unit: str, *, low=None, high=None
     if allowed is None:
         lo = "(" if low_open else "["
         hi = ")" if high_open else "]"
+        lo = "(" if low is None else lo
+        hi = ")" if high is None else hi
         allowed = f"{lo}{'-inf' if low is None else _format(low)}, {'inf' if high is None else _format(high)}{hi}"
     unit_text = f" {unit}" if unit else ""
     count = "" if arr is None or arr.size == 1 else f" (first of {int((~ok).sum())} bad elements)"

@@ -7,10 +7,10 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from . import formulas as f
-from .contact import WheelSoilContact
+from .contact import WheelSoilContact, evaluate_contact
 from .errors import check_finite, check_range
 
-__all__ = ["WheelForces", "WheelResistance"]
+__all__ = ["WheelForces", "WheelResistance", "evaluate_forces"]
 
 
 @dataclass(slots=True)
@@ -144,49 +144,61 @@ class WheelResistance:
 
     def _evaluate(self, normal_load, slip, bulldozing, braked) -> WheelForces:
         """``evaluate`` without input checks, for callers that validated already."""
-        soil, wheel = self.contact.soil, self.contact.wheel
-        shear_modulus = soil.require("shear_modulus", "the tractive force (eq. 23)")
-        state = self.contact._evaluate(normal_load)
-        z, length, area = state.sinkage, state.contact_length, state.contact_area
-        b, c, phi = wheel.width, soil.cohesion, soil.friction_angle
+        soil = self.contact.soil
+        soil.require("shear_modulus", "the tractive force (eq. 23)")
+        soil.require("unit_weight", "the safe load (eq. 11)")
+        return evaluate_forces(soil, self.contact.wheel, normal_load, slip, bulldozing, braked)
 
-        compression = f.compression_resistance(z, b, soil.k_c, soil.k_phi, soil.n)
-        if bulldozing is False:
-            bull = 0.0 * z
-        else:
-            bull = f.bulldozing_resistance(z, state.contact_angle, state.rupture_length, b, c, phi,
-                                           soil.unit_weight, soil.K_c, soil.K_gamma)
-            if bulldozing is not True:
-                bull = np.where(bulldozing, bull, 0.0)
-        if braked is True or braked is False:
-            coefficient = wheel.braked_rolling_coefficient if braked else wheel.rolling_coefficient
-        else:
-            coefficient = np.where(braked, wheel.braked_rolling_coefficient, wheel.rolling_coefficient)
-        rolling = f.rolling_resistance(normal_load, coefficient)
-        total = compression + bull + rolling
 
-        # Eq. (23) and eq. (26) are an ideal thrust times the slip bracket; f.smooth_tractive_force
-        # and f.grouser_tractive_force compute exactly ``ideal * f.shear_displacement_factor(...)``.
-        # The ideal thrust is the same at every slip, so it is computed once for the three outputs.
-        if wheel.has_grousers:
-            ideal = f.grouser_ideal_tractive_force(area, normal_load, b, c, phi, wheel.grouser_height,
-                                                   state.grousers_in_contact)
-        else:
-            ideal = f.ideal_tractive_force(area, normal_load, c, phi)
-        tractive = ideal * f.shear_displacement_factor(slip, length, shear_modulus)
-        most = ideal * f.shear_displacement_factor(1.0, length, shear_modulus)
+def evaluate_forces(soil, wheel, normal_load, slip, bulldozing=True, braked=False) -> WheelForces:
+    """The pipeline of :meth:`WheelResistance.evaluate`, on any soil and wheel values.
 
-        forces = WheelForces(
-            slip=slip, normal_load=normal_load, sinkage=z, compression=compression, bulldozing=bull,
-            rolling=rolling, total_resistance=total, tractive_force=tractive, max_tractive_force=most,
-            ideal_tractive_force=ideal, drawbar_pull=tractive - total, contact_angle=state.contact_angle,
-            contact_length=length, contact_area=area, rupture_length=state.rupture_length,
-            safe_load=state.safe_load, grousers_in_contact=state.grousers_in_contact,
-            overloaded=state.overloaded, embedded=state.embedded,
-        )
-        if isinstance(tractive, np.ndarray) or isinstance(total, np.ndarray):
-            _broadcast_fields(forces)
-        return forces
+    ``soil`` and ``wheel`` need only the attributes of :class:`SoilParameter` and
+    :class:`WheelParameter`; they may be arrays (the rover simulator passes the soil
+    under every wheel of every rover, shape (B, W)).  No input checks.
+    """
+    shear_modulus = soil.shear_modulus
+    state = evaluate_contact(soil, wheel, normal_load)
+    z, length, area = state.sinkage, state.contact_length, state.contact_area
+    b, c, phi = wheel.width, soil.cohesion, soil.friction_angle
+
+    compression = f.compression_resistance(z, b, soil.k_c, soil.k_phi, soil.n)
+    if bulldozing is False:
+        bull = 0.0 * z
+    else:
+        bull = f.bulldozing_resistance(z, state.contact_angle, state.rupture_length, b, c, phi,
+                                       soil.unit_weight, soil.K_c, soil.K_gamma)
+        if bulldozing is not True:
+            bull = np.where(bulldozing, bull, 0.0)
+    if braked is True or braked is False:
+        coefficient = wheel.braked_rolling_coefficient if braked else wheel.rolling_coefficient
+    else:
+        coefficient = np.where(braked, wheel.braked_rolling_coefficient, wheel.rolling_coefficient)
+    rolling = f.rolling_resistance(normal_load, coefficient)
+    total = compression + bull + rolling
+
+    # Eq. (23) and eq. (26) are an ideal thrust times the slip bracket; f.smooth_tractive_force
+    # and f.grouser_tractive_force compute exactly ``ideal * f.shear_displacement_factor(...)``.
+    # The ideal thrust is the same at every slip, so it is computed once for the three outputs.
+    if wheel.has_grousers:
+        ideal = f.grouser_ideal_tractive_force(area, normal_load, b, c, phi, wheel.grouser_height,
+                                               state.grousers_in_contact)
+    else:
+        ideal = f.ideal_tractive_force(area, normal_load, c, phi)
+    tractive = ideal * f.shear_displacement_factor(slip, length, shear_modulus)
+    most = ideal * f.shear_displacement_factor(1.0, length, shear_modulus)
+
+    forces = WheelForces(
+        slip=slip, normal_load=normal_load, sinkage=z, compression=compression, bulldozing=bull,
+        rolling=rolling, total_resistance=total, tractive_force=tractive, max_tractive_force=most,
+        ideal_tractive_force=ideal, drawbar_pull=tractive - total, contact_angle=state.contact_angle,
+        contact_length=length, contact_area=area, rupture_length=state.rupture_length,
+        safe_load=state.safe_load, grousers_in_contact=state.grousers_in_contact,
+        overloaded=state.overloaded, embedded=state.embedded,
+    )
+    if isinstance(tractive, np.ndarray) or isinstance(total, np.ndarray):
+        _broadcast_fields(forces)
+    return forces
 
 
 def _broadcast_fields(forces: WheelForces) -> None:

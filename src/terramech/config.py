@@ -1,0 +1,516 @@
+"""Scenario configuration: TOML files with units, validated, resolved and written back.
+
+A scenario is a TOML document with the sections ``[scenario]``, ``[rover]``,
+``[terrain]``, ``[controller]`` and ``[simulation]`` (see ``docs/scenarios.md``).
+Every dimensional value carries its unit as a string (``mass = "700 kg"``); they are
+converted to SI here, once, with :func:`terramech.units.to_si`.  Validation uses
+pydantic; every error of one file is reported together, each naming the file, the
+key and what is allowed (``scenario.toml [rover.drive] unknown key 'motor_torqe';
+did you mean 'motor_torque'?``).
+
+:func:`resolved_toml` writes the fully resolved config (every default filled in,
+every value in SI with its unit), which reproduces the run exactly.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Any
+
+import pydantic
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+
+from .errors import ConfigError, ParameterError, suggest
+from .units import to_si
+
+__all__ = ["ScenarioConfig", "load_scenario", "builtin_scenarios", "apply_overrides", "resolved_toml",
+           "scenario_path"]
+
+_UNIT_KEY = "terramech_unit"
+
+
+def Q(unit: str, **constraints):  # noqa: N802 - reads as a type: Q("m")
+    """A float field written with a unit in the file and held in SI (``unit``)."""
+
+    def convert(value):
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and unit in ("", "rad"):
+            return float(value) if unit == "" else _bare_angle(value)
+        try:
+            return to_si(value, unit, field="value")
+        except ParameterError as error:
+            raise ValueError(str(error).removeprefix("value = ").removeprefix("value ")) from None
+
+    return Annotated[float, BeforeValidator(convert), Field(json_schema_extra={_UNIT_KEY: unit}, **constraints)]
+
+
+def _bare_angle(value):
+    raise ValueError(f"{value!r} has no unit; angles need one, e.g. \"{value} deg\"")
+
+
+def _finite(value: float) -> float:
+    if not math.isfinite(value):
+        raise ValueError("must be a finite number")
+    return value
+
+
+Ratio = Annotated[float, AfterValidator(_finite)]
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class ScenarioMeta(_Section):
+    name: str
+    description: str = ""
+    sources: list[str] = []
+
+
+class WheelConfig(_Section):
+    diameter: Q("m", gt=0)
+    width: Q("m", gt=0)
+    rolling_coefficient: Annotated[Ratio, Field(ge=0, le=1)]
+    braked_rolling_coefficient: Annotated[Ratio, Field(ge=0, le=1)]
+    grouser_count: Annotated[int, Field(ge=0)] = 0
+    grouser_height: Q("m", ge=0) = 0.0
+    inertia: Q("kg*m^2", gt=0)
+
+
+class DriveConfig(_Section):
+    motor_torque: Q("N*m", ge=0)
+    gear_ratio: Annotated[Ratio, Field(gt=0)]
+    max_motor_speed: Q("rad/s", gt=0)
+    efficiency: Annotated[Ratio, Field(gt=0, le=1)]
+
+
+class BrakeConfig(_Section):
+    torque: Q("N*m", ge=0)
+
+
+class AxleConfig(_Section):
+    position: Q("m")
+    wheels: Annotated[int, Field(ge=1)] = 2
+    driven: bool = True
+    suspension_stiffness: Q("N/m", gt=0) = 1.0e5
+    wheel: WheelConfig | None = None
+    drive: DriveConfig | None = None
+    brake: BrakeConfig | None = None
+
+
+class RoverConfig(_Section):
+    name: str = ""
+    mass: Q("kg", gt=0)
+    com_position: Q("m")
+    com_height: Q("m", ge=0)
+    gravity: Q("m/s^2", gt=0)
+    wheel: WheelConfig
+    drive: DriveConfig
+    brake: BrakeConfig
+    axles: Annotated[list[AxleConfig], Field(min_length=2)]
+    notes: list[str] = []
+
+
+class SegmentConfig(_Section):
+    length: Q("m", gt=0)
+    slope: Q("rad", gt=-math.pi / 3, lt=math.pi / 3)
+
+
+class SoilZoneConfig(_Section):
+    start: Q("m", ge=0) = 0.0
+    preset: str | None = None
+    n: Annotated[Ratio, Field(gt=0, lt=3)] | None = None
+    k_c: str | float | None = None
+    k_phi: str | float | None = None
+    cohesion: Q("Pa", ge=0) | None = None
+    friction_angle: Q("rad", ge=0, lt=math.pi / 2) | None = None
+    unit_weight: Q("N/m^3", gt=0) | None = None
+    shear_modulus: Q("m", gt=0) | None = None
+    source: str = ""
+
+    @model_validator(mode="after")
+    def _preset_or_values(self):
+        from .soil import soil_presets
+
+        presets = soil_presets()
+        if self.preset is not None and self.preset not in presets:
+            raise ValueError(f"unknown soil preset {self.preset!r}{suggest(self.preset, presets)}")
+        if self.preset is None:
+            missing = [k for k in ("n", "k_c", "k_phi", "cohesion", "friction_angle", "unit_weight",
+                                   "shear_modulus") if getattr(self, k) is None]
+            if missing:
+                raise ValueError(f"a soil zone without 'preset' needs every value; missing {missing}")
+        return self
+
+    def soil_values(self) -> dict:
+        """SoilParameter keyword arguments in SI (preset values, then the zone's own)."""
+        from .soil import soil_presets
+
+        values: dict[str, Any] = {}
+        if self.preset is not None:
+            p = soil_presets()[self.preset]
+            values = dict(k_c=p.k_c, k_phi=p.k_phi, n=p.n, cohesion=p.cohesion, friction_angle=p.friction_angle,
+                          unit_weight=p.unit_weight, shear_modulus=p.shear_modulus, name=p.name, source=p.source)
+        for key in ("n", "cohesion", "friction_angle", "unit_weight", "shear_modulus"):
+            if getattr(self, key) is not None:
+                values[key] = getattr(self, key)
+        n = values["n"]
+        for key, exponent in (("k_c", n + 1.0), ("k_phi", n + 2.0)):
+            raw = getattr(self, key)
+            if raw is not None:
+                unit = f"N/m^{exponent:g}"
+                values[key] = float(raw) if isinstance(raw, (int, float)) else to_si(raw, unit, field=key)
+        if self.source:
+            values["source"] = self.source
+        return values
+
+
+class TerrainConfig(_Section):
+    segments: list[SegmentConfig] | None = None
+    profile: list[tuple[Q("m"), Q("m")]] | None = None
+    soil: Annotated[list[SoilZoneConfig], Field(min_length=1)]
+
+    @model_validator(mode="after")
+    def _one_profile(self):
+        if (self.segments is None) == (self.profile is None):
+            raise ValueError("give exactly one of 'segments' (lengths and slopes) or 'profile' "
+                             "([distance, elevation] pairs)")
+        return self
+
+    def points(self) -> tuple[list[float], list[float]]:
+        """Horizontal distances and elevations of the profile. [m]"""
+        if self.profile is not None:
+            return [p[0] for p in self.profile], [p[1] for p in self.profile]
+        d, z = [0.0], [0.0]
+        for seg in self.segments:
+            d.append(d[-1] + seg.length * math.cos(seg.slope))
+            z.append(z[-1] + seg.length * math.sin(seg.slope))
+        return d, z
+
+
+class StopConfig(_Section):
+    position: Q("m", ge=0)
+    duration: Q("s", ge=0)
+
+
+class ControllerConfig(_Section):
+    kp: Q("N*m*s/m", ge=0)
+    ki: Q("N*m/m", ge=0)
+    hold_speed: Q("m/s", ge=0) = 0.05
+    target_speed: Q("m/s", ge=0) | None = None
+    speed_profile: list[tuple[Q("m"), Q("m/s", ge=0)]] | None = None
+    stops: list[StopConfig] = []
+
+    @model_validator(mode="after")
+    def _one_target(self):
+        if (self.target_speed is None) == (self.speed_profile is None):
+            raise ValueError("give exactly one of 'target_speed' or 'speed_profile' ([distance, speed] pairs)")
+        return self
+
+
+class SimulationConfig(_Section):
+    time_step: Q("s", gt=0, le=0.05) = 0.01
+    time_limit: Q("s", gt=0) = 1200.0
+    stuck_time: Q("s", gt=0) = 5.0
+    stuck_speed: Q("m/s", gt=0) = 0.01
+    record_every: Annotated[int, Field(ge=1)] = 1
+    slip_speed_floor: Q("m/s", gt=0) = 0.01
+    newton_iterations: Annotated[int, Field(ge=1, le=50)] = 2
+
+
+class ScenarioConfig(_Section):
+    scenario: ScenarioMeta
+    rover: RoverConfig
+    terrain: TerrainConfig
+    controller: ControllerConfig
+    simulation: SimulationConfig = SimulationConfig()
+
+
+# --------------------------------------------------------------------------- loading
+
+
+def builtin_scenarios() -> dict[str, Path]:
+    """Built-in scenario names and their TOML files."""
+    folder = resources.files("terramech.data") / "scenarios"
+    return {Path(p.name).stem: Path(str(p)) for p in sorted(folder.iterdir(), key=lambda p: p.name)
+            if p.name.endswith(".toml")}
+
+
+def scenario_path(name_or_path: str) -> Path:
+    """The TOML file of a built-in scenario name or a path."""
+    builtin = builtin_scenarios()
+    if name_or_path in builtin:
+        return builtin[name_or_path]
+    path = Path(name_or_path)
+    if path.is_dir() and (path / "config.toml").is_file():
+        return path / "config.toml"
+    if path.is_file():
+        return path
+    raise ConfigError([f"no built-in scenario or file named {name_or_path!r}{suggest(name_or_path, builtin)} "
+                       f"(built-in: {', '.join(builtin)})"], source="terramech run")
+
+
+def apply_overrides(data: dict, overrides: list[str]) -> dict:
+    """Apply ``KEY=VALUE`` overrides (dotted keys, list indices as numbers) to a raw config dict."""
+    errors = []
+    for item in overrides:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            errors.append(f"--set {item!r}: expected KEY=VALUE, e.g. simulation.time_step=\"5 ms\"")
+            continue
+        try:
+            value = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = text.strip()
+        parts = key.strip().split(".")
+        node = data
+        try:
+            for part in parts[:-1]:
+                node = node[int(part)] if isinstance(node, list) else node.setdefault(part, {})
+            last = parts[-1]
+            if isinstance(node, list):
+                node[int(last)] = value
+            else:
+                node[last] = value
+        except (ValueError, IndexError, TypeError, AttributeError):
+            errors.append(f"--set {key}: no such place in the config")
+    if errors:
+        raise ConfigError(errors, source="terramech run")
+    return data
+
+
+def load_scenario(name_or_path: str, overrides: list[str] = ()) -> tuple[ScenarioConfig, str]:
+    """Read, override and validate a scenario; returns (config, label used in messages)."""
+    path = scenario_path(name_or_path)
+    label = path.name if path.parent.name == "scenarios" else str(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as error:
+        raise ConfigError([f"not valid TOML: {error}"], source=label) from None
+    except OSError as error:
+        raise ConfigError([f"cannot read: {error.strerror}"], source=label) from None
+    data = apply_overrides(data, list(overrides))
+    return validate(data, label), label
+
+
+def validate(data: dict, label: str = "config") -> ScenarioConfig:
+    """A :class:`ScenarioConfig` from a raw dict, or a ConfigError listing every problem."""
+    try:
+        return ScenarioConfig.model_validate(data)
+    except pydantic.ValidationError as error:
+        raise ConfigError([_message(e, data) for e in error.errors()], source=label) from None
+
+
+def _model_at(loc) -> type[BaseModel] | None:
+    """The pydantic model class that holds the last key of ``loc``."""
+    model: Any = ScenarioConfig
+    for part in loc[:-1]:
+        if isinstance(part, int) or model is None:
+            continue
+        field = model.model_fields.get(part)
+        if field is None:
+            return None
+        model = _inner_model(field.annotation)
+    return model
+
+
+def _inner_model(annotation):
+    import typing
+
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in typing.get_args(annotation):
+        found = _inner_model(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def _message(error: dict, data: dict) -> str:
+    loc = [p for p in error["loc"] if not (isinstance(p, str) and (p.startswith("function-") or p in
+                                                                     ("str", "float", "int", "list")))]
+    keys = [str(p) for p in loc]
+    section = ".".join(keys[:-1]) or "top level"
+    key = keys[-1] if keys else ""
+    kind = error["type"]
+    if kind == "extra_forbidden":
+        model = _model_at(loc)
+        hint = suggest(key, model.model_fields) if model else ""
+        return f"[{section}] unknown key '{key}'{hint}"
+    if kind == "missing":
+        return f"[{section}] missing required key '{key}'"
+    message = error["msg"].removeprefix("Value error, ")
+    if error["type"] == "value_error" and error.get("input") is not None and isinstance(error["input"], dict):
+        return f"[{'.'.join(keys) or 'top level'}] {message}"
+    shown = error.get("input")
+    return f"[{section}] {key} = {shown!r}: {message}"
+
+
+# --------------------------------------------------------------------------- writing back
+
+
+def resolved_toml(config: ScenarioConfig) -> str:
+    """The fully resolved config as TOML text: SI values with their units, defaults filled in."""
+    import tomli_w
+
+    return tomli_w.dumps(_to_toml(config))
+
+
+def _to_toml(model: BaseModel) -> dict:
+    out = {}
+    for name, field in type(model).model_fields.items():
+        value = getattr(model, name)
+        if value is None:
+            continue
+        unit = _unit_of(field)
+        out[name] = _value(value, unit, field)
+    return out
+
+
+def _unit_of(field) -> str | None:
+    extra = field.json_schema_extra
+    if isinstance(extra, dict) and _UNIT_KEY in extra:
+        return extra[_UNIT_KEY]
+    for meta in field.metadata:
+        extra = getattr(meta, "json_schema_extra", None)
+        if isinstance(extra, dict) and _UNIT_KEY in extra:
+            return extra[_UNIT_KEY]
+    return _unit_in_annotation(field.annotation)
+
+
+def _unit_in_annotation(annotation):
+    import typing
+
+    for meta in getattr(annotation, "__metadata__", ()):
+        extra = getattr(meta, "json_schema_extra", None)
+        if isinstance(extra, dict) and _UNIT_KEY in extra:
+            return extra[_UNIT_KEY]
+    for arg in typing.get_args(annotation):
+        found = _unit_in_annotation(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def _tuple_units(field) -> list[str]:
+    import typing
+
+    def find_tuple(annotation):
+        if typing.get_origin(annotation) is tuple:
+            return [_unit_in_annotation(a) for a in typing.get_args(annotation)]
+        for arg in typing.get_args(annotation):
+            found = find_tuple(arg)
+            if found:
+                return found
+        return None
+
+    return find_tuple(field.annotation) or []
+
+
+def _quantity(value: float, unit: str) -> str | float:
+    if unit in ("",):
+        return value
+    return f"{value!r} {unit.replace('*', ' ')}"
+
+
+def _value(value, unit, field):
+    if isinstance(value, BaseModel):
+        return _to_toml(value)
+    if isinstance(value, list):
+        if value and isinstance(value[0], BaseModel):
+            return [_to_toml(v) for v in value]
+        if value and isinstance(value[0], tuple):
+            units = _tuple_units(field)
+            return [[_quantity(x, u) for x, u in zip(item, units)] for item in value]
+        return list(value)
+    if isinstance(value, float) and unit is not None:
+        return _quantity(value, unit)
+    return value
+
+
+# --------------------------------------------------------------------------- building the run
+
+
+def build(config: ScenarioConfig, label: str = "config"):
+    """The simulation objects of a validated config: (rover, controller, terrain, profile, settings).
+
+    A domain error (say, a grouser height without grousers) becomes a ConfigError
+    naming the section.
+    """
+    from .sim import Axle, Controller, Drive, Rover, SimulationSettings, SoilZone, SpeedProfile, Terrain
+    from .soil import SoilParameter
+    from .wheel import WheelParameter
+
+    errors = []
+
+    def attempt(section, make):
+        try:
+            return make()
+        except ParameterError as error:
+            errors.append(f"[{section}] {error}")
+            return None
+
+    r = config.rover
+
+    def wheel_of(w: WheelConfig):
+        return WheelParameter(diameter=w.diameter, width=w.width, rolling_coefficient=w.rolling_coefficient,
+                              braked_rolling_coefficient=w.braked_rolling_coefficient,
+                              grouser_count=w.grouser_count, grouser_height=w.grouser_height)
+
+    def drive_of(d: DriveConfig):
+        return Drive(motor_torque=d.motor_torque, gear_ratio=d.gear_ratio, max_motor_speed=d.max_motor_speed,
+                     efficiency=d.efficiency)
+
+    axles = []
+    for i, a in enumerate(r.axles):
+        section = f"rover.axles.{i}"
+        wcfg = a.wheel or r.wheel
+        wheel = attempt(f"{section}.wheel" if a.wheel else "rover.wheel", lambda: wheel_of(wcfg))
+        drive = attempt(f"{section}.drive" if a.drive else "rover.drive", lambda: drive_of(a.drive or r.drive))
+        if wheel is None or drive is None:
+            continue
+        axle = attempt(section, lambda: Axle(
+            position=a.position, wheel=wheel, inertia=wcfg.inertia, drive=drive if a.driven else None,
+            brake_torque=(a.brake or r.brake).torque, suspension_stiffness=a.suspension_stiffness,
+            wheels=a.wheels))
+        if axle is not None:
+            axles.append(axle)
+    rover = attempt("rover", lambda: Rover(mass=r.mass, com_position=r.com_position, com_height=r.com_height,
+                                           axles=tuple(axles), gravity=r.gravity, name=r.name)) \
+        if len(axles) == len(r.axles) else None
+    zones = []
+    for i, z in enumerate(config.terrain.soil):
+        soil = attempt(f"terrain.soil.{i}", lambda: SoilParameter(**z.soil_values()))
+        if soil is not None:
+            zones.append(SoilZone(start=z.start, soil=soil))
+    distance, elevation = config.terrain.points()
+    terrain = attempt("terrain", lambda: Terrain(distance, elevation, zones)) \
+        if len(zones) == len(config.terrain.soil) else None
+    c = config.controller
+    controller = attempt("controller", lambda: Controller(kp=c.kp, ki=c.ki, hold_speed=c.hold_speed))
+    if c.speed_profile is not None:
+        profile_d, profile_v = [p[0] for p in c.speed_profile], [p[1] for p in c.speed_profile]
+    else:
+        profile_d, profile_v = [0.0], [c.target_speed]
+    stops = tuple((stop.position, stop.duration) for stop in c.stops)
+    profile = attempt("controller", lambda: SpeedProfile(tuple(profile_d), tuple(profile_v), stops))
+    sim = config.simulation
+    settings = SimulationSettings(time_step=sim.time_step, time_limit=sim.time_limit, stuck_time=sim.stuck_time,
+                                  stuck_speed=sim.stuck_speed, record_every=sim.record_every)
+    if errors:
+        raise ConfigError(errors, source=label)
+    return rover, controller, terrain, profile, settings
+
+
+def batch_model(configs, label: str = "config"):
+    """One BatchModel for several validated configs sharing terrain, speed profile and axle layout."""
+    from .sim import BatchModel
+
+    built = [build(c, label) for c in configs]
+    first = configs[0].simulation
+    return BatchModel.from_rovers(
+        [b[0] for b in built], [b[1] for b in built], built[0][2], built[0][3],
+        slip_speed_floor=first.slip_speed_floor, moving_speed=first.stuck_speed,
+        newton_iterations=first.newton_iterations, names=[c.scenario.name for c in configs]), built[0][4]

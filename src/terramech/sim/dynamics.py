@@ -1,0 +1,284 @@
+"""The batch stepping core: many rovers advance together, one implicit step at a time.
+
+State per rover b: horizontal position x[b], speed along the ground V[b], PI
+integrator I[b]; per wheel w: angular speed omega[b, w].  A single run is a batch
+of one.
+
+Integration scheme
+------------------
+Backward (implicit) Euler on the chassis speed and every wheel's angular speed,
+
+    m (V+ - V) / dt       = sum_w H_w(V+, omega_w+) - R Sgn(V+) - m g sin(theta)
+    I_w (omega_w+ - omega_w) / dt = T_w - r H_w(V+, omega_w+) - T_b,w Sgn(omega_w+)
+
+solved by a few semi-smooth Newton iterations.  H is the paper's tractive force at
+the slip of (V+, omega+); R the wheel's total motion resistance and T_b its brake
+torque enter as Coulomb (set-valued) terms, so a resistance never pushes a rover at
+rest and a brake holds a wheel exactly still: the linearised system is solved in
+closed form with a projection for each (an "arrow" system, every wheel coupled to
+the chassis only).  Backward Euler is unconditionally stable on this monotone
+system, so the stiff thrust–slip curve near zero slip neither blows up nor chatters
+at steps up to 20 ms.  Newton's Jacobian needs only the slope of eq. (23)'s
+bracket, which is evaluated here (machinery, not physics: a wrong slope would only
+slow convergence, the residual is the library's force).
+
+Below ``slip_speed_floor`` the slip denominator max(|omega r|, |V|) is held at the
+floor, which makes the slip well defined at rest (ERRATA #3 gives 0/0 there) and
+keeps the Jacobian finite; above it slip is exactly :func:`terramech.slip_ratio`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import SimpleNamespace
+
+import numpy as np
+
+from .. import formulas as f
+from ..resistance import evaluate_forces
+from .control import SpeedProfile, control, stop_logic
+from .terrain import Terrain
+from .torques import TorqueBalance
+from .vehicle import normal_loads
+
+__all__ = ["BatchModel", "State", "step", "regularised_slip"]
+
+
+def regularised_slip(speed, circumferential_speed, floor):
+    """Slip (omega r - V) / max(|omega r|, |V|, floor), clipped to [-1, 1], and its partials.
+
+    Returns s, ds/du, ds/dV with u = omega r.
+    """
+    u, v = circumferential_speed, speed
+    au, av = np.abs(u), np.abs(v)
+    scale = np.maximum(np.maximum(au, av), floor)
+    s_raw = (u - v) / scale
+    s = np.clip(s_raw, -1.0, 1.0)
+    inside = np.abs(s_raw) < 1.0
+    by_u = (au >= av) & (au >= floor)
+    by_v = (av > au) & (av >= floor)
+    # d/du and d/dV of (u - v) / scale for scale = |u|, |v| or the floor
+    ds_du = np.where(by_u, v * np.sign(u) / np.maximum(au, floor) ** 2, 1.0 / scale)
+    ds_dv = np.where(by_v, -u * np.sign(v) / np.maximum(av, floor) ** 2, -1.0 / scale)
+    ds_du = np.where(inside, ds_du, 0.0)
+    ds_dv = np.where(inside, ds_dv, 0.0)
+    return s, ds_du, ds_dv
+
+
+def _shear_factor_slope(x):
+    """d/dx of 1 - (1 - exp(-x)) / x, the bracket of eq. (23) as a function of x = |s| l / K."""
+    small = x < 0.05
+    xs = np.where(small, 1.0, x)
+    closed = (-np.expm1(-xs) - xs * np.exp(-xs)) / (xs * xs)
+    series = 0.5 - x / 3.0 + x * x / 8.0 - x * x * x / 30.0
+    return np.where(small, series, closed)
+
+
+@dataclass
+class BatchModel:
+    """Every parameter of a batch of rovers as arrays: (B,) per rover, (B, W) per wheel."""
+
+    terrain: Terrain
+    profile: SpeedProfile
+    mass: np.ndarray
+    gravity: np.ndarray
+    com_height: np.ndarray
+    axle_offset: np.ndarray          # (B, A), from the centre of mass
+    axle_stiffness: np.ndarray       # (B, A)
+    wheels_per_axle: np.ndarray      # (A,)
+    wheel_axle: np.ndarray           # (W,)
+    wheel: SimpleNamespace           # WheelParameter fields as (B, W) arrays
+    inertia: np.ndarray              # (B, W)
+    stall_torque: np.ndarray         # (B, W) at the wheel
+    max_wheel_speed: np.ndarray      # (B, W)
+    efficiency: np.ndarray           # (B, W)
+    brake_torque: np.ndarray         # (B, W)
+    kp: np.ndarray
+    ki: np.ndarray
+    hold_speed: np.ndarray
+    slip_speed_floor: float = 0.01
+    moving_speed: float = 0.01
+    newton_iterations: int = 2
+    names: list = field(default_factory=list)
+    wheel_names: list = field(default_factory=list)
+
+    @property
+    def batch(self) -> int:
+        return self.mass.shape[0]
+
+    @property
+    def weight(self) -> np.ndarray:
+        return self.mass * self.gravity
+
+    @property
+    def radius(self) -> np.ndarray:
+        return 0.5 * self.wheel.diameter
+
+    @classmethod
+    def from_rovers(cls, rovers, controllers, terrain: Terrain, profile: SpeedProfile, *,
+                    slip_speed_floor=0.01, moving_speed=0.01, newton_iterations=2, names=None) -> BatchModel:
+        """Stack rovers (same axle layout) and their controllers into one batch."""
+        rovers, controllers = list(rovers), list(controllers)
+        layout = [(a.wheels,) for a in rovers[0].axles]
+        for rover in rovers:
+            if [(a.wheels,) for a in rover.axles] != layout:
+                raise ValueError("every rover of a batch needs the same axles and wheels per axle")
+        per_axle = np.array([a.wheels for a in rovers[0].axles])
+        wheel_axle = np.repeat(np.arange(per_axle.size), per_axle)
+
+        def axle_values(getter):
+            return np.array([[getter(a) for a in r.axles] for r in rovers], dtype=float)[:, wheel_axle]
+
+        wheel = SimpleNamespace(
+            diameter=axle_values(lambda a: a.wheel.diameter),
+            width=axle_values(lambda a: a.wheel.width),
+            rolling_coefficient=axle_values(lambda a: a.wheel.rolling_coefficient),
+            braked_rolling_coefficient=axle_values(lambda a: a.wheel.braked_rolling_coefficient),
+            grouser_count=axle_values(lambda a: a.wheel.grouser_count),
+            grouser_height=axle_values(lambda a: a.wheel.grouser_height),
+        )
+        wheel.has_grousers = bool(np.any(wheel.grouser_height > 0.0))
+        return cls(
+            terrain=terrain, profile=profile,
+            mass=np.array([r.mass for r in rovers], dtype=float),
+            gravity=np.array([r.gravity for r in rovers], dtype=float),
+            com_height=np.array([r.com_height for r in rovers], dtype=float),
+            axle_offset=np.array([[a.position - r.com_position for a in r.axles] for r in rovers], dtype=float),
+            axle_stiffness=np.array([[a.suspension_stiffness for a in r.axles] for r in rovers], dtype=float),
+            wheels_per_axle=per_axle, wheel_axle=wheel_axle, wheel=wheel,
+            inertia=axle_values(lambda a: a.inertia),
+            stall_torque=axle_values(lambda a: a.drive.wheel_torque if a.drive else 0.0),
+            max_wheel_speed=axle_values(lambda a: a.drive.max_wheel_speed if a.drive else 1.0),
+            efficiency=axle_values(lambda a: a.drive.efficiency if a.drive else 1.0),
+            brake_torque=axle_values(lambda a: a.brake_torque),
+            kp=np.array([c.kp for c in controllers], dtype=float),
+            ki=np.array([c.ki for c in controllers], dtype=float),
+            hold_speed=np.array([c.hold_speed for c in controllers], dtype=float),
+            slip_speed_floor=float(slip_speed_floor), moving_speed=float(moving_speed),
+            newton_iterations=int(newton_iterations),
+            names=list(names or [r.name for r in rovers]), wheel_names=rovers[0].wheel_names(),
+        )
+
+
+@dataclass
+class State:
+    """The state of a batch: (B,) per rover, (B, W) per wheel."""
+
+    time: float
+    position: np.ndarray
+    speed: np.ndarray
+    angular_speed: np.ndarray
+    integral: np.ndarray
+    longitudinal_force: np.ndarray   # sum of ground forces at the last step (load transfer) [N]
+    stop_index: np.ndarray           # next stop of the speed profile
+    stop_timer: np.ndarray           # time held at that stop [s]
+
+    @classmethod
+    def at_rest(cls, model: BatchModel, position=0.0) -> State:
+        b, w = model.wheel.diameter.shape
+        return cls(time=0.0, position=np.full(b, float(position)), speed=np.zeros(b),
+                   angular_speed=np.zeros((b, w)), integral=np.zeros(b), longitudinal_force=np.zeros(b),
+                   stop_index=np.zeros(b, dtype=np.int64), stop_timer=np.zeros(b))
+
+
+def _chassis_slope(model: BatchModel, x):
+    offsets = model.axle_offset
+    front = x + offsets[:, -1]
+    rear = x + offsets[:, 0]
+    terrain = model.terrain
+    return np.arctan((terrain.elevation_at(front) - terrain.elevation_at(rear)) / (front - rear))
+
+
+def step(model: BatchModel, state: State, dt: float, active=None):
+    """Advance every rover by ``dt`` [s]; returns (new state, channels of this step).
+
+    ``active`` (B,) bool freezes the rovers whose run has ended.
+    """
+    terrain, wheel = model.terrain, model.wheel
+    x, v, omega = state.position, state.speed, state.angular_speed
+    radius = model.radius
+    # --- observe: what each wheel stands on
+    wheel_x = x[:, None] + model.axle_offset[:, model.wheel_axle]
+    soil = SimpleNamespace(**terrain.soil_at(wheel_x))
+    slope = terrain.slope_at(x)                      # under the centre of mass: gravity
+    pitch = _chassis_slope(model, x)                 # axle to axle: load distribution
+    # --- control
+    stopping, stop_index, stop_timer = stop_logic(model.profile, x, v, state.stop_index, state.stop_timer,
+                                                  model.hold_speed, dt)
+    target = np.where(stopping, 0.0, model.profile.at(x))
+    available = model.stall_torque * np.clip(1.0 - np.abs(omega) / model.max_wheel_speed, 0.0, 1.0)
+    demand, motor, brake, integral_rate = control(
+        v, target, state.integral, model.kp, model.ki, model.hold_speed, model.stall_torque, available,
+        model.brake_torque)
+    braked = brake > 0.0
+    # --- loads and the soil's answer at this load (library: eqs. 7-27)
+    load = normal_loads(model.weight, pitch, state.longitudinal_force, model.axle_offset, model.axle_stiffness,
+                        model.com_height, model.wheels_per_axle)
+    leading_axle = np.where(v >= 0.0, model.axle_offset.shape[1] - 1, 0)
+    leading = model.wheel_axle[None, :] == leading_axle[:, None]
+    forces = evaluate_forces(soil, wheel, load, 1.0, leading, braked)
+    resistance = forces.total_resistance
+    ideal, length, shear_modulus = forces.ideal_tractive_force, forces.contact_length, soil.shear_modulus
+    gravity_force = model.weight * np.sin(slope)
+    # --- implicit step (backward Euler, semi-smooth Newton; see module docstring)
+    inertia, m = model.inertia, model.mass
+    v_new, omega_new = v.copy(), omega.copy()
+    total_resistance = resistance.sum(axis=1)
+    for _ in range(model.newton_iterations):
+        s, ds_du, ds_dv = regularised_slip(v_new[:, None], omega_new * radius, model.slip_speed_floor)
+        factor = f.shear_displacement_factor(s, length, shear_modulus)
+        thrust = ideal * factor                                   # eq. (23) / (26)
+        slope_h = ideal * _shear_factor_slope(np.abs(s) * length / shear_modulus) * length / shear_modulus
+        a = slope_h * ds_du * radius                              # dH/d(omega)
+        c = -slope_h * ds_dv                                      # -dH/dV
+        diag = inertia + dt * radius * a
+        q0 = inertia * omega + dt * motor - dt * radius * (thrust - a * omega_new + c * v_new[:, None])
+        q_now = q0 + dt * radius * c * v_new[:, None]
+        hold = dt * brake
+        free = np.abs(q_now) > hold
+        beta = np.where(free, dt * radius * c / diag, 0.0)
+        alpha = np.where(free, (q0 - hold * np.sign(q_now)) / diag, 0.0)
+        lhs = m + dt * (c - a * beta).sum(axis=1)
+        rhs = m * v + dt * ((thrust - a * omega_new + c * v_new[:, None] + a * alpha).sum(axis=1) - gravity_force)
+        v_new = np.sign(rhs) * np.maximum(np.abs(rhs) - dt * total_resistance, 0.0) / lhs
+        q = q0 + dt * radius * c * v_new[:, None]
+        omega_new = np.sign(q) * np.maximum(np.abs(q) - hold, 0.0) / diag
+    # final forces at the new state
+    s, _, _ = regularised_slip(v_new[:, None], omega_new * radius, model.slip_speed_floor)
+    thrust = ideal * f.shear_displacement_factor(s, length, shear_modulus)
+    if active is not None:
+        keep = ~active
+        v_new = np.where(keep, v, v_new)
+        omega_new = np.where(keep[:, None], omega, omega_new)
+    x_new = x + dt * v_new * np.cos(slope)
+    if active is not None:
+        x_new = np.where(active, x_new, x)
+    longitudinal = m * (v_new - v) / dt + gravity_force
+    torques = TorqueBalance.collect(radius, demand, forces.max_tractive_force, resistance, load,
+                                    model.weight, slope, brake)
+    moving = v_new != 0.0
+    new_state = State(
+        time=state.time + dt, position=x_new, speed=v_new, angular_speed=omega_new,
+        integral=state.integral + dt * integral_rate * (active if active is not None else 1.0),
+        longitudinal_force=longitudinal if active is None else np.where(active, longitudinal,
+                                                                         state.longitudinal_force),
+        stop_index=stop_index, stop_timer=stop_timer,
+    )
+    channels = {
+        "slope": slope, "target_speed": target,
+        "normal_load": load, "sinkage": forces.sinkage, "slip": s, "tractive_force": thrust,
+        "max_tractive_force": forces.max_tractive_force, "resistance": resistance,
+        "compression": forces.compression, "bulldozing": forces.bulldozing, "rolling": forces.rolling,
+        "motor_torque": motor, "motor_demand": demand, "brake_torque": brake, "braked": braked,
+        "safe_load": forces.safe_load, "overloaded": forces.overloaded,
+        "regime": torques.regime(np.abs(v_new) > model.moving_speed), "torques": torques,
+        # power terms for the energy bookkeeping, all at the end-of-step state [W]
+        "motor_power": motor * omega_new,
+        "battery_power": np.maximum(motor * omega_new, 0.0) / model.efficiency,
+        "slip_power": thrust * (omega_new * radius - v_new[:, None]),
+        "compaction_power": forces.compression * np.abs(v_new)[:, None] * moving[:, None],
+        "bulldozing_power": forces.bulldozing * np.abs(v_new)[:, None] * moving[:, None],
+        "rolling_power": forces.rolling * np.abs(v_new)[:, None] * moving[:, None],
+        "brake_power": brake * np.abs(omega_new),
+    }
+    return new_state, channels

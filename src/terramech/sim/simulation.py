@@ -1,0 +1,173 @@
+"""The simulation loop: observe, control, arbitrate torques, integrate, record, check events.
+
+:func:`simulate` advances a :class:`~terramech.sim.dynamics.BatchModel` (one rover or
+many) until every rover has finished: at the end of the path (``completed``), at
+the time limit (``time_limit``), or stuck (``stuck``: slower than ``stuck_speed``
+with every driven wheel in regime ``spin`` for ``stuck_time``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .dynamics import BatchModel, State, step
+from .torques import REGIMES
+
+__all__ = ["SimulationSettings", "BatchResult", "simulate", "WHEEL_CHANNELS", "ENERGY_TERMS"]
+
+# per-wheel channels recorded in the timeseries, with their units
+WHEEL_CHANNELS = {
+    "normal_load": "N", "sinkage": "m", "slip": "-", "tractive_force": "N", "resistance": "N",
+    "motor_torque": "N m", "brake_torque": "N m", "angular_speed": "rad/s", "regime": "-",
+}
+ROVER_CHANNELS = {
+    "time": "s", "position": "m", "elevation": "m", "speed": "m/s", "target_speed": "m/s", "slope": "rad",
+    "energy": "J",
+}
+ENERGY_TERMS = ("slip", "compaction", "bulldozing", "rolling", "brake")
+
+
+@dataclass(frozen=True)
+class SimulationSettings:
+    """Numerical settings of a run (SI)."""
+
+    time_step: float = 0.01
+    time_limit: float = 1200.0
+    stuck_time: float = 5.0
+    stuck_speed: float = 0.01
+    record_every: int = 1
+    record: bool = True
+
+
+@dataclass
+class BatchResult:
+    """What a batch run produced: per-rover summaries and (optionally) recorded channels."""
+
+    names: list
+    wheel_names: list
+    termination: list
+    summary: list
+    timeseries: dict = field(default_factory=dict)   # name -> array (T, B) or (T, B, W)
+    units: dict = field(default_factory=dict)
+    terrain: object = None
+
+
+def simulate(model: BatchModel, settings: SimulationSettings, *, progress=None) -> BatchResult:
+    """Run every rover of ``model`` to its end; ``progress(distance_fraction)`` is called now and then."""
+    dt = settings.time_step
+    b, w = model.wheel.diameter.shape
+    state = State.at_rest(model)
+    end = model.terrain.length - model.axle_offset[:, -1]        # front axle at the end of the path
+    active = np.ones(b, dtype=bool)
+    termination = np.array(["time_limit"] * b, dtype=object)
+    stuck_for = np.zeros(b)
+    stuck_position = np.full(b, np.nan)
+    driven = model.stall_torque > 0.0
+    totals = {name: np.zeros(b) for name in ("battery", "motor", "drive", *ENERGY_TERMS)}
+    regime_time = np.zeros((b, len(REGIMES)))
+    active_time = np.zeros(b)
+    slip_sum = np.zeros(b)
+    overloaded_steps = np.zeros(b, dtype=np.int64)
+    max_sinkage = np.zeros(b)
+    duration = np.zeros(b)
+    elevation0 = model.terrain.elevation_at(state.position)
+    records = []
+    steps = int(np.ceil(settings.time_limit / dt - 1e-9))
+    for k in range(steps):
+        old = state
+        state, ch = step(model, state, dt, active)
+        live = active[:, None]
+        # --- bookkeeping of the rovers still running
+        wdt = np.where(live, dt, 0.0)
+        totals["battery"] += (ch["battery_power"] * wdt).sum(axis=1)
+        totals["motor"] += (ch["motor_power"] * wdt).sum(axis=1)
+        for term in ENERGY_TERMS:
+            totals[term] += (ch[f"{term}_power"] * wdt).sum(axis=1)
+        regime = ch["regime"]
+        for code in range(len(REGIMES)):
+            regime_time[:, code] += ((regime == code) * wdt).sum(axis=1)
+        active_time += np.where(active, dt * w, 0.0)
+        slip_sum += (ch["slip"] * wdt).sum(axis=1)
+        overloaded_steps += (ch["overloaded"] & live).sum(axis=1)
+        max_sinkage = np.maximum(max_sinkage, np.where(live, ch["sinkage"], 0.0).max(axis=1))
+        duration = np.where(active, state.time, duration)
+        if settings.record and k % settings.record_every == 0:
+            records.append(_record(model, state, ch, totals["battery"]))
+        # --- events
+        spinning = np.all((regime == REGIMES.index("spin")) | ~driven, axis=1) & driven.any(axis=1)
+        slow = np.abs(state.speed) < settings.stuck_speed
+        stuck_for = np.where(active & slow & spinning, stuck_for + dt, 0.0)
+        done = active & (state.position >= end)
+        termination[done] = "completed"
+        stuck = active & ~done & (stuck_for >= settings.stuck_time - 1e-9)
+        termination[stuck] = "stuck"
+        stuck_position = np.where(stuck, state.position, stuck_position)
+        active &= ~(done | stuck)
+        if progress is not None and k % 200 == 0:
+            progress(float(np.clip(np.min(np.where(active, state.position / end, 1.0)), 0.0, 1.0)))
+        if not active.any():
+            break
+        del old
+    if progress is not None:
+        progress(1.0)
+    # energy stored in motion and height, for the balance check
+    kinetic = 0.5 * model.mass * state.speed**2 + 0.5 * (model.inertia * state.angular_speed**2).sum(axis=1)
+    potential = model.weight * (model.terrain.elevation_at(state.position) - elevation0)
+    summaries = []
+    for i in range(b):
+        distance = float(state.position[i])
+        losses = {term: float(totals[term][i]) for term in ENERGY_TERMS}
+        losses["drive"] = float(totals["battery"][i] - totals["motor"][i])
+        stored = float(kinetic[i] + potential[i])
+        motor_work = float(totals["motor"][i])
+        residual = motor_work - stored - sum(losses[t] for t in ENERGY_TERMS)
+        summaries.append({
+            "termination": str(termination[i]),
+            "distance": distance,
+            "duration": float(duration[i]),
+            "energy": float(totals["battery"][i]),
+            "energy_per_distance": float(totals["battery"][i]) / distance if distance > 0.0 else None,
+            "max_sinkage": float(max_sinkage[i]),
+            "mean_slip": float(slip_sum[i] / active_time[i]) if active_time[i] > 0 else 0.0,
+            "regime_fraction": {name: float(regime_time[i, c] / active_time[i]) if active_time[i] > 0 else 0.0
+                                for c, name in enumerate(REGIMES)},
+            "safe_load_exceeded": int(overloaded_steps[i]),
+            "stuck_position": None if np.isnan(stuck_position[i]) else float(stuck_position[i]),
+            "final_speed": float(state.speed[i]),
+            "energy_balance": {
+                "battery": float(totals["battery"][i]), "motor_work": motor_work,
+                "kinetic": float(kinetic[i]), "potential": float(potential[i]), **losses,
+                "residual": residual,
+                "residual_fraction": residual / motor_work if motor_work > 0 else 0.0,
+            },
+        })
+    timeseries = {}
+    if records:
+        timeseries = {name: np.stack([r[name] for r in records]) for name in records[0]}
+    units = {**ROVER_CHANNELS, **WHEEL_CHANNELS}
+    return BatchResult(names=list(model.names), wheel_names=list(model.wheel_names),
+                       termination=[str(t) for t in termination], summary=summaries,
+                       timeseries=timeseries, units=units, terrain=model.terrain)
+
+
+def _record(model: BatchModel, state: State, ch: dict, energy) -> dict:
+    return {
+        "time": np.full(state.position.shape, state.time),
+        "position": state.position.copy(),
+        "elevation": model.terrain.elevation_at(state.position),
+        "speed": state.speed.copy(),
+        "target_speed": ch["target_speed"],
+        "slope": ch["slope"],
+        "energy": energy.copy(),
+        "normal_load": ch["normal_load"],
+        "sinkage": ch["sinkage"],
+        "slip": ch["slip"],
+        "tractive_force": ch["tractive_force"],
+        "resistance": ch["resistance"],
+        "motor_torque": ch["motor_torque"],
+        "brake_torque": ch["brake_torque"],
+        "angular_speed": state.angular_speed.copy(),
+        "regime": ch["regime"],
+    }
