@@ -12,11 +12,27 @@ Uses pint, loaded on first use so that importing terramech stays fast.
 from __future__ import annotations
 
 import math
+import re
 from functools import cache
 
 from .errors import ParameterError
 
 __all__ = ["to_si", "format_quantity", "registry"]
+
+# What a quantity may look like: one number, then optionally a unit expression of names
+# (m, kN, deg, percent, %) joined by spaces, '*' or '/', each with an optional integer
+# power ('^2', '**-1', '^2.1' for k_phi at n = 1.1), with at most one level of parentheses.  pint alone reads far more
+# than that: it multiplies juxtaposed numbers ("1..2 m" is 0.2 m, "2 3 m" is 6 m), ignores
+# stray characters ("7~m&" is 7 m) and takes a bare unit as one of it ("m" is 1 m), so a
+# typo in a config would silently become a different number.
+_NUMBER = r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|nan|inf(?:inity)?)"
+_EXPONENT = r"[+-]?(?:\d+\.?\d*|\.\d+)"
+_POWER = rf"(?:\s*(?:\^|\*\*)\s*(?:{_EXPONENT}|\(\s*{_EXPONENT}\s*\)))?"
+_FACTOR = rf"(?:(?:[^\W\d]+|%|°){_POWER})"
+_PRODUCT = rf"(?:{_FACTOR}(?:\s*[*/]\s*{_FACTOR}|\s+{_FACTOR})*)"
+_GROUP = rf"(?:{_FACTOR}|\(\s*{_PRODUCT}\s*\){_POWER})"
+_UNIT = rf"(?:{_GROUP}(?:\s*[*/]\s*{_GROUP}|\s+{_GROUP})*)"
+_QUANTITY = re.compile(rf"\s*{_NUMBER}\s*(?:(?:\*\s*)?{_UNIT})?\s*", re.IGNORECASE)
 
 
 @cache
@@ -75,18 +91,20 @@ def to_si(value, unit: str, *, field: str = "value", where: str = "") -> float:
 
 
 def _parse(text: str, unit: str, dimensionless: bool, field: str, prefix: str) -> float:
-    import tokenize
-
     import pint
 
+    unreadable = ParameterError(
+        f"{prefix}{field} = {text!r} is not a quantity pint can read; "
+        + ("write a plain number or a percentage, e.g. \"0.2\" or \"20 %\"" if dimensionless
+           else f"write a number and a unit, e.g. \"1 {unit}\""), field=field, value=text)
+    if not _QUANTITY.fullmatch(text):
+        raise unreadable
     ureg = registry()
     stripped = text.strip().replace("%", " percent")
     try:
         quantity = ureg.Quantity(stripped)
-    except (pint.errors.PintError, ValueError, TypeError, AttributeError, SyntaxError, tokenize.TokenError):
-        raise ParameterError(
-            f"{prefix}{field} = {text!r} is not a quantity pint can read; write a number and a unit, "
-            f"e.g. \"1 {unit or ''}\"".rstrip(), field=field, value=text) from None
+    except Exception:  # pint's parser raises many kinds (AssertionError, ZeroDivisionError, ...)
+        raise unreadable from None
     target = ureg.Quantity(1.0, unit) if not dimensionless else ureg.Quantity(1.0)
     if quantity.unitless and not dimensionless:
         raise ParameterError(
