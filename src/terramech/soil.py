@@ -92,12 +92,16 @@ class SoilParameter:
     def __init__(self, k_c, k_phi, n, cohesion, friction_angle, unit_weight=None, shear_modulus=None,
                  *, N_q=None, N_c=None, N_gamma=None, K_c=None, K_gamma=None, name="", source=""):
         set_ = object.__setattr__
-        set_(self, "k_c", float(check_range(_OWNER, "k_c", k_c, "N/m^(n+1)", low=0.0)))
-        set_(self, "k_phi", float(check_range(_OWNER, "k_phi", k_phi, "N/m^(n+2)", low=0.0, low_open=True)))
+        set_(self, "k_c", float(check_range(_OWNER, "k_c", k_c, "N/m^(n+1)", low=0.0,
+                                            hint="Lunar soil has k_c = 1400 N/m^2 (n = 1).")))
+        set_(self, "k_phi", float(check_range(_OWNER, "k_phi", k_phi, "N/m^(n+2)", low=0.0, low_open=True,
+                                              hint="Lunar soil has k_phi = 820000 N/m^3 (n = 1).")))
         set_(self, "n", float(check_range(
             _OWNER, "n", n, "", low=0.0, high=3.0, low_open=True, high_open=True,
             hint="Eq. (8) holds for 0 < n < 3 only (ERRATA #8); lunar soil has n = 1.")))
-        set_(self, "cohesion", float(check_range(_OWNER, "cohesion", cohesion, "Pa", low=0.0)))
+        set_(self, "cohesion", float(check_range(
+            _OWNER, "cohesion", cohesion, "Pa", low=0.0,
+            hint="Cohesion is a stress in Pa (lunar soil: 170 Pa; 0 for a cohesionless sand).")))
         set_(self, "friction_angle", float(check_range(
             _OWNER, "friction_angle", friction_angle, "rad", low=0.0, high=math.pi / 2, high_open=True,
             allowed="[0, pi/2)", hint=_DEGREES_HINT.format(value=friction_angle))))
@@ -110,7 +114,8 @@ class SoilParameter:
         overrides = {"N_q": N_q, "N_c": N_c, "N_gamma": N_gamma, "K_c": K_c, "K_gamma": K_gamma}
         for key, value in overrides.items():
             if value is not None:
-                check_range(_OWNER, key, value, "", low=0.0)
+                check_range(_OWNER, key, value, "", low=0.0,
+                            hint=f"Leave {key} out to derive it from friction_angle (eqs. 12-14, 20-21).")
         set_(self, "_overrides", {k: float(v) for k, v in overrides.items() if v is not None})
         phi = self.friction_angle
         derived = {
@@ -126,7 +131,12 @@ class SoilParameter:
                 "(eq. 21 divides by tan(phi)); give K_gamma as well.", field="K_gamma")
         for key, compute in derived.items():
             value = self._overrides.get(key)
-            set_(self, key, float(value if value is not None else compute()))
+            if value is None:
+                try:
+                    value = compute()
+                except OverflowError:  # math.exp of a float raises where numpy gives inf
+                    value = math.inf
+            set_(self, key, float(value))
             if not math.isfinite(getattr(self, key)):
                 raise ParameterError(
                     f"SoilParameter.friction_angle = {phi!r} rad makes {key} overflow to infinity; "
@@ -148,7 +158,7 @@ class SoilParameter:
         presets = soil_presets()
         if name not in presets:
             raise ParameterError(
-                f"SoilParameter preset {name!r} is unknown{suggest(name, presets)} "
+                f"SoilParameter preset {name!r} is unknown{suggest(name, presets) or '.'} "
                 f"Known presets: {', '.join(presets)}.", field="preset", value=name)
         p = presets[name]
         values = dict(k_c=p.k_c, k_phi=p.k_phi, n=p.n, cohesion=p.cohesion, friction_angle=p.friction_angle,

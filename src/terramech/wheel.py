@@ -48,10 +48,12 @@ class WheelParameter:
             _OWNER, "width", self.width, "m", low=0.0, low_open=True,
             hint="Sizes are metres in the Python API (the Apollo LRV wheel: 0.23 m).")))
         set_(self, "rolling_coefficient", float(check_range(
-            _OWNER, "rolling_coefficient", self.rolling_coefficient, "", low=0.0, high=1.0)))
+            _OWNER, "rolling_coefficient", self.rolling_coefficient, "", low=0.0, high=1.0,
+            hint="c_f is the dimensionless ratio R_r / W of eq. (15), not a percentage.")))
         braked = self.rolling_coefficient if self.braked_rolling_coefficient is None else self.braked_rolling_coefficient
         set_(self, "braked_rolling_coefficient", float(check_range(
-            _OWNER, "braked_rolling_coefficient", braked, "", low=0.0, high=1.0)))
+            _OWNER, "braked_rolling_coefficient", braked, "", low=0.0, high=1.0,
+            hint="c_f is the dimensionless ratio R_r / W of eq. (15), not a percentage.")))
         count = self.grouser_count
         if isinstance(count, bool) or not float(count).is_integer() or count < 0:
             raise ParameterError(
