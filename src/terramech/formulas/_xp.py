@@ -109,11 +109,11 @@ class _Vector:
         condition = np.asarray(condition)
         if condition.all():
             return f_true(x)
-        if not condition.any():
-            return f_false(x)
         with np.errstate(all="ignore"):
             result = f_true(x)
-        if np.shape(result) != x.shape or condition.shape != x.shape:
+        if np.shape(result) != x.shape or condition.shape != x.shape or not condition.any():
+            # f_true broadcasts x to a larger shape (or no element takes it): np.where gives
+            # the broadcast shape, which f_false alone would not
             return np.where(condition, result, f_false(x))
         if result is x or not (isinstance(result, np.ndarray) and result.flags.writeable):
             result = np.array(result, dtype=float)  # never write into the caller's array
