@@ -254,7 +254,7 @@ def step(model: BatchModel, state: State, dt: float, active=None):
     if active is not None:
         x_new = np.where(active, x_new, x)
     longitudinal = m * (v_new - v) / dt + gravity_force
-    torques = TorqueBalance.collect(radius, demand, forces.max_tractive_force, resistance, load,
+    torques = TorqueBalance.collect(radius, motor, demand, forces.max_tractive_force, resistance, load,
                                     model.weight, slope, brake)
     moving = v_new != 0.0
     new_state = State(
