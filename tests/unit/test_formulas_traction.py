@@ -253,6 +253,15 @@ def test_zero_grouser_height_in_an_array():
     assert_allclose(out[1], 91.60539, rtol=1e-6)  # as test_grouser_tractive_force_as_printed
 
 
+def test_subnormal_grouser_height_without_overflow():
+    # b / h_g overflows for a subnormal h_g (numpy warned "overflow encountered in divide", an error
+    # in this suite); atan(b / h_g) is pi/2 there and the grouser terms vanish: eq. (25) exactly.
+    h = np.array([0.0, 5e-324, 2.2e-309, 1e-300])
+    ideal = grouser_ideal_tractive_force(0.0276, 283.5, 0.23, 170.0, PHI_33, h, N_G)
+    assert (ideal == ideal_tractive_force(0.0276, 283.5, 170.0, PHI_33)).all()
+    assert grouser_ideal_tractive_force(0.0276, 283.5, 0.23, 170.0, PHI_33, 5e-324, N_G) == ideal[0]
+
+
 @pytest.mark.parametrize("h", [1e-4, 1e-5, 1e-6, 1e-7])
 def test_grouser_thrust_converges_to_smooth_as_height_vanishes(h):
     # d/dh of eq. (26)'s bracket at h = 0: A c 2 N_g / b + W tan(phi) 0.64 pi / (2 b)

@@ -29,6 +29,7 @@ class _Scalar:
     tan = staticmethod(math.tan)
     arccos = staticmethod(math.acos)
     arctan = staticmethod(math.atan)
+    arctan2 = staticmethod(math.atan2)
     abs = staticmethod(abs)
     cbrt = staticmethod(math.cbrt)
 
@@ -83,6 +84,7 @@ class _Vector:
     tan = staticmethod(np.tan)
     arccos = staticmethod(np.arccos)
     arctan = staticmethod(np.arctan)
+    arctan2 = staticmethod(np.arctan2)
     abs = staticmethod(np.abs)
     cbrt = staticmethod(np.cbrt)
     power = staticmethod(np.power)

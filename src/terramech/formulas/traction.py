@@ -197,8 +197,9 @@ def grouser_ideal_tractive_force(
     width, cohesion, n_g = xp.asarray(width), xp.asarray(cohesion), xp.asarray(grousers_in_contact)
     h = xp.asarray(grouser_height)
     ratio = h / width
-    has_grousers = h > 0.0
-    side = xp.where(has_grousers, 0.64 * ratio * xp.arctan(width / xp.where(has_grousers, h, 1.0)), 0.0)
+    # atan(b / h_g) as atan2(b, h_g): no division, so no overflow for a tiny h_g; pi/2 at h_g = 0,
+    # where ratio = 0 makes the term exactly 0
+    side = 0.64 * ratio * xp.arctan2(width, h)
     return (
         xp.asarray(contact_area) * cohesion * (1.0 + 2.0 * ratio * n_g)
         + load * xp.tan(friction_angle) * (1.0 + side)
