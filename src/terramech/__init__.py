@@ -9,6 +9,8 @@ from .contact import ContactState, WheelSoilContact
 from .errors import ConfigError, ParameterError, TerramechError
 from .formulas import slip_ratio
 from .resistance import WheelForces, WheelResistance
+from .run import run_scenario
+from .sim.results import RunResult, load_result
 from .soil import SoilParameter, soil_presets
 from .wheel import WheelParameter
 
@@ -18,6 +20,7 @@ __all__ = [
     "ConfigError",
     "ContactState",
     "ParameterError",
+    "RunResult",
     "SoilParameter",
     "TerramechError",
     "WheelForces",
@@ -25,6 +28,8 @@ __all__ = [
     "WheelResistance",
     "WheelSoilContact",
     "formulas",
+    "load_result",
+    "run_scenario",
     "slip_ratio",
     "soil_presets",
     "__version__",
