@@ -9,6 +9,8 @@ LRV wheel on lunar-white-paper at W = 283.5 N (see conftest.py), by hand:
   W_s   = A (c N_c + gamma z N_q + gamma b N_gamma / 2)                        eq. (11)
         = 0.02824283 * (170 * 48.08980 + 2470 * 0.01829543 * 32.22988 + 2470 * 0.23 * 33.26977 / 2)
         = 0.02824283 * (8175.267 + 1456.460 + 9450.279) = 0.02824283 * 19082.01 = 538.9298 N
+        (ERRATA #11: the footing width in gamma b N_gamma / 2 is the wheel width b = 0.23 m, as
+        printed, not the shorter contact length l = 0.123 m that Terzaghi's theory would take)
 """
 
 from __future__ import annotations

@@ -7,6 +7,7 @@ Hand values at phi = 33 deg (ERRATA #2), with the intermediate numbers:
   N_q     = 14.67623 / 0.4553610 = 32.22988
   N_c     = (32.22988 - 1) / 0.6494076 = 48.08980
   N_gamma = 2 (32.22988 + 1) 0.6494076 / (1 + 0.4 sin(132 deg)) = 43.15948 / 1.297258 = 33.26977
+            (ERRATA #10: eq. 14 is Coduto's closed form, used as the paper prints it)
   K_c     = (48.08980 - 0.6494076) * 0.7033683 = 47.44040 * 0.7033683 = 33.36807
   K_gamma = (2 * 33.26977 / 0.6494076 + 1) * 0.7033683 = 103.4619 * 0.7033683 = 72.77184
 """
@@ -147,7 +148,8 @@ def test_k_gamma_from_explicit_n_gamma():
 
 
 def test_safe_load_by_hand():
-    # W_s = A (c N_c + gamma z N_q + gamma b N_gamma / 2), Table 1 factors, A = 0.23 * 0.12 = 0.0276 m^2,
+    # W_s = A (c N_c + gamma z N_q + gamma b N_gamma / 2), Table 1 factors, A = 0.23 * 0.12 = 0.0276 m^2;
+    # the footing width is the wheel width b = 0.23 m, not the shorter l = 0.12 m (ERRATA #11);
     # z = 0.0183 m: c N_c = 170 * 48.09 = 8175.3; gamma z N_q = 2470 * 0.0183 * 32.23 = 1456.828;
     # gamma b N_gamma / 2 = 2470 * 0.23 * 33.27 / 2 = 9450.344
     # W_s = 0.0276 * (8175.3 + 1456.828 + 9450.344) = 0.0276 * 19082.47 = 526.6762 N

@@ -23,6 +23,9 @@ from terramech import formulas as f
 
 FIELDS = tuple(WheelForces.__dataclass_fields__)
 FAST = settings(max_examples=150, deadline=None)
+# Tiny loads (1e-157 N is in the domain) give subnormal forces, which carry only a few significant
+# bits; an absolute slack of 1e-300 N, far below anything physical, keeps the relative checks honest.
+TINY = 1e-300
 
 
 def reals(low, high, **kwargs):
@@ -85,9 +88,10 @@ def test_sinkage_falls_with_k_phi(soil, wheel, load, k_phi):
 def test_eq9_equals_eq7_at_eq8(soil, wheel, load):
     args = (wheel.width, soil.k_c, soil.k_phi, soil.n)
     z = f.sinkage(load, wheel.diameter, *args)
-    # rtol 1e-11: two algebraically identical paths whose powers (exponents up to ~6) round differently.
+    # rtol 1e-11: two algebraically identical paths whose powers (exponents up to ~6) round differently;
+    # atol TINY for subnormal results.
     assert_allclose(f.compression_resistance_from_load(load, wheel.diameter, *args),
-                    f.compression_resistance(z, *args), rtol=1e-11)
+                    f.compression_resistance(z, *args), rtol=1e-11, atol=TINY)
 
 
 @FAST
@@ -111,7 +115,7 @@ def test_thrust_rises_with_slip(soil, wheel, load, s1, s2):
     low, high = resistance.evaluate(load, s1), resistance.evaluate(load, s2)
     # Slack 1e-13 of the ideal thrust: the slip bracket switches from its series to its closed form at
     # x = 1e-2 and the two branches differ by up to 4e-14 relative (test_formulas_traction.py).
-    assert low.tractive_force <= high.tractive_force + 1e-13 * low.ideal_tractive_force
+    assert low.tractive_force <= high.tractive_force + 1e-13 * low.ideal_tractive_force + TINY
 
 
 @FAST
@@ -128,7 +132,7 @@ def test_thrust_is_odd_in_slip(soil, wheel, load, slip):
 def test_thrust_is_bounded_by_max_and_ideal(soil, wheel, load, slip):
     forces = model(soil, wheel).evaluate(load, slip)
     # rtol 1e-15: f(|s|) <= f(1) up to the rounding of the bracket; max <= ideal since f(1) < 1.
-    assert abs(forces.tractive_force) <= forces.max_tractive_force * (1 + 1e-15)
+    assert abs(forces.tractive_force) <= forces.max_tractive_force * (1 + 1e-15) + TINY
     assert 0.0 <= forces.max_tractive_force <= forces.ideal_tractive_force
 
 
@@ -138,7 +142,7 @@ def test_grousers_only_add_thrust(soil, wheel, load, slip):
     smooth = model(soil, wheel.replace(grouser_count=0, grouser_height=0.0)).evaluate(load, slip)
     forces = model(soil, wheel).evaluate(load, slip)
     # Both brackets of eq. (26) are >= 1; rtol 1e-15: equality when h_g = 0, up to rounding.
-    assert forces.tractive_force >= smooth.tractive_force * (1 - 1e-15)
+    assert forces.tractive_force >= smooth.tractive_force * (1 - 1e-15) - TINY
 
 
 # ----------------------------------------------------------------------------- bulldozing, eq. (17)
@@ -155,7 +159,7 @@ def test_bulldozing_rises_with_sinkage(soil, wheel, w1, w2):
     low, high = resistance.evaluate(w1, 0.0), resistance.evaluate(w2, 0.0)
     assert low.sinkage <= high.sinkage
     # rtol 1e-14: the tan form of the wedge factor is within 1e-14 of the printed one (bekker.py).
-    assert low.bulldozing <= high.bulldozing * (1 + 1e-14)
+    assert low.bulldozing <= high.bulldozing * (1 + 1e-14) + TINY
 
 
 @FAST
