@@ -150,12 +150,14 @@ class WheelResistance:
         return evaluate_forces(soil, self.contact.wheel, normal_load, slip, bulldozing, braked)
 
 
-def evaluate_forces(soil, wheel, normal_load, slip, bulldozing=True, braked=False) -> WheelForces:
+def evaluate_forces(soil, wheel, normal_load, slip, bulldozing=True, braked=False, *,
+                    broadcast=True) -> WheelForces:
     """The pipeline of :meth:`WheelResistance.evaluate`, on any soil and wheel values.
 
     ``soil`` and ``wheel`` need only the attributes of :class:`SoilParameter` and
     :class:`WheelParameter`; they may be arrays (the rover simulator passes the soil
-    under every wheel of every rover, shape (B, W)).  No input checks.
+    under every wheel of every rover, shape (B, W)).  No input checks.  With
+    ``broadcast=False`` fields keep their own shapes (a scalar slip stays a scalar).
     """
     shear_modulus = soil.shear_modulus
     state = evaluate_contact(soil, wheel, normal_load)
@@ -196,7 +198,7 @@ def evaluate_forces(soil, wheel, normal_load, slip, bulldozing=True, braked=Fals
         safe_load=state.safe_load, grousers_in_contact=state.grousers_in_contact,
         overloaded=state.overloaded, embedded=state.embedded,
     )
-    if isinstance(tractive, np.ndarray) or isinstance(total, np.ndarray):
+    if broadcast and (isinstance(tractive, np.ndarray) or isinstance(total, np.ndarray)):
         _broadcast_fields(forces)
     return forces
 

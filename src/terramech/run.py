@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .config import batch_model, load_scenario, resolved_toml
-from .sim.results import load_result, write_run
+from .sim.results import check_replaceable, load_result, write_run
 from .sim.simulation import simulate
 
 __all__ = ["run_scenario", "load_result"]
@@ -35,8 +34,12 @@ def run_scenario(scenario: str = DEFAULT_SCENARIO, overrides=(), out=None, *, pr
         (the validated ScenarioConfig), ``label`` and ``out`` (the directory or None),
         ``notes`` (messages such as skipped plots).
     """
+    from .config import batch_model, load_scenario, resolved_toml
+
     config, label = load_scenario(scenario, list(overrides))
     model, settings = batch_model([config], label)
+    if out is not None:
+        check_replaceable(Path(out))  # before the run, not after it
     result = simulate(model, settings, progress=progress)
     summary = result.summary[0]
     notes = []

@@ -47,21 +47,18 @@ __all__ = ["BatchModel", "State", "step", "regularised_slip"]
 def regularised_slip(speed, circumferential_speed, floor):
     """Slip (omega r - V) / max(|omega r|, |V|, floor), clipped to [-1, 1], and its partials.
 
-    Returns s, ds/du, ds/dV with u = omega r.
+    Returns s, ds/du, ds/dV with u = omega r.  With D the denominator: where D = |u|,
+    ds/du = (1 - s sign(u)) / D and ds/dV = -1 / D; where D = |V|, ds/du = 1 / D and
+    ds/dV = (-1 - s sign(V)) / D; at the floor 1 / D and -1 / D; 0 where clipped.
     """
     u, v = circumferential_speed, speed
     au, av = np.abs(u), np.abs(v)
     scale = np.maximum(np.maximum(au, av), floor)
     s_raw = (u - v) / scale
     s = np.clip(s_raw, -1.0, 1.0)
-    inside = np.abs(s_raw) < 1.0
-    by_u = (au >= av) & (au >= floor)
-    by_v = (av > au) & (av >= floor)
-    # d/du and d/dV of (u - v) / scale for scale = |u|, |v| or the floor
-    ds_du = np.where(by_u, v * np.sign(u) / np.maximum(au, floor) ** 2, 1.0 / scale)
-    ds_dv = np.where(by_v, -u * np.sign(v) / np.maximum(av, floor) ** 2, -1.0 / scale)
-    ds_du = np.where(inside, ds_du, 0.0)
-    ds_dv = np.where(inside, ds_dv, 0.0)
+    inside = (s == s_raw) / scale                                  # 1 / D, or 0 where clipped
+    ds_du = inside * (1.0 - np.where((au >= av) & (au >= floor), s * np.sign(u), 0.0))
+    ds_dv = inside * (-1.0 - np.where((av > au) & (av >= floor), s * np.sign(v), 0.0))
     return s, ds_du, ds_dv
 
 
@@ -106,13 +103,16 @@ class BatchModel:
     def batch(self) -> int:
         return self.mass.shape[0]
 
-    @property
-    def weight(self) -> np.ndarray:
-        return self.mass * self.gravity
+    def __post_init__(self):
+        self.weight = self.mass * self.gravity                       # (B,) [N]
+        self.radius = 0.5 * self.wheel.diameter                      # (B, W) [m]
+        self.wheel_offset = self.axle_offset[:, self.wheel_axle]     # (B, W) from the centre of mass [m]
+        self.single_soil = len(self.terrain.zones) == 1
+        self._soil = SimpleNamespace(**self.terrain.soil_at(0.0)) if self.single_soil else None
 
-    @property
-    def radius(self) -> np.ndarray:
-        return 0.5 * self.wheel.diameter
+    def soil_under(self, wheel_x):
+        """The soil under every wheel (floats when the terrain has one zone)."""
+        return self._soil if self.single_soil else SimpleNamespace(**self.terrain.soil_at(wheel_x))
 
     @classmethod
     def from_rovers(cls, rovers, controllers, terrain: Terrain, profile: SpeedProfile, *,
@@ -198,8 +198,7 @@ def step(model: BatchModel, state: State, dt: float, active=None):
     x, v, omega = state.position, state.speed, state.angular_speed
     radius = model.radius
     # --- observe: what each wheel stands on
-    wheel_x = x[:, None] + model.axle_offset[:, model.wheel_axle]
-    soil = SimpleNamespace(**terrain.soil_at(wheel_x))
+    soil = model.soil_under(x[:, None] + model.wheel_offset)
     slope = terrain.slope_at(x)                      # under the centre of mass: gravity
     pitch = _chassis_slope(model, x)                 # axle to axle: load distribution
     # --- control
@@ -216,7 +215,7 @@ def step(model: BatchModel, state: State, dt: float, active=None):
                         model.com_height, model.wheels_per_axle)
     leading_axle = np.where(v >= 0.0, model.axle_offset.shape[1] - 1, 0)
     leading = model.wheel_axle[None, :] == leading_axle[:, None]
-    forces = evaluate_forces(soil, wheel, load, 1.0, leading, braked)
+    forces = evaluate_forces(soil, wheel, load, 1.0, leading, braked, broadcast=False)
     resistance = forces.total_resistance
     ideal, length, shear_modulus = forces.ideal_tractive_force, forces.contact_length, soil.shear_modulus
     gravity_force = model.weight * np.sin(slope)

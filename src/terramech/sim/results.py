@@ -29,7 +29,7 @@ import numpy as np
 
 from .torques import REGIMES
 
-__all__ = ["RunResult", "write_run", "load_result", "SUMMARY_KEYS", "REFERENCES"]
+__all__ = ["RunResult", "write_run", "load_result", "check_replaceable", "SUMMARY_KEYS", "REFERENCES"]
 
 SUMMARY_KEYS = ("termination", "distance", "duration", "energy", "energy_per_distance", "max_sinkage",
                 "mean_slip", "regime_fraction", "safe_load_exceeded", "stuck_position")
@@ -100,6 +100,7 @@ def write_run(out: Path, summary: dict, result, config_toml: str, *, index: int 
     from .. import __version__
 
     out = Path(out)
+    check_replaceable(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     notes = []
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
@@ -123,9 +124,14 @@ def write_run(out: Path, summary: dict, result, config_toml: str, *, index: int 
         (tmp / "summary.json").write_text(json.dumps(document, indent=2, allow_nan=False) + "\n",
                                           encoding="utf-8")
         if out.exists():
-            old = out.with_name(f".{out.name}.old-{os.getpid()}")
+            # an empty placeholder that rename may replace: unique even after a killed run
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
             os.replace(out, old)
-            os.replace(tmp, out)
+            try:
+                os.replace(tmp, out)
+            except BaseException:
+                os.replace(old, out)  # put the earlier result back
+                raise
             shutil.rmtree(old, ignore_errors=True)
         else:
             os.replace(tmp, out)
@@ -133,6 +139,23 @@ def write_run(out: Path, summary: dict, result, config_toml: str, *, index: int 
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return out, notes
+
+
+RESULT_FILES = ("summary.json", "timeseries.csv", "config.toml", "dashboard.png", "profile.png")
+
+
+def check_replaceable(out: Path):
+    """Refuse to replace anything but an earlier result: ``--out ~/project`` must not delete a project."""
+    from ..errors import TerramechError
+
+    if not out.exists() and not out.is_symlink():
+        return
+    if out.is_symlink() or not out.is_dir():
+        raise TerramechError(f"{out} exists and is not a plain directory; choose another results directory")
+    foreign = sorted(p.name for p in out.iterdir() if p.name not in RESULT_FILES)
+    if foreign:
+        raise TerramechError(f"{out} exists and is not a terramech result (it holds {', '.join(foreign[:3])}"
+                             f"{', ...' if len(foreign) > 3 else ''}); choose another results directory")
 
 
 def load_result(path) -> RunResult:

@@ -65,12 +65,14 @@ def simulate(model: BatchModel, settings: SimulationSettings, *, progress=None) 
     stuck_for = np.zeros(b)
     stuck_position = np.full(b, np.nan)
     driven = model.stall_torque > 0.0
-    totals = {name: np.zeros(b) for name in ("battery", "motor", "drive", *ENERGY_TERMS)}
-    regime_time = np.zeros((b, len(REGIMES)))
-    active_time = np.zeros(b)
-    slip_sum = np.zeros(b)
-    overloaded_steps = np.zeros(b, dtype=np.int64)
-    max_sinkage = np.zeros(b)
+    # running sums per wheel (B, W), reduced over the wheels once at the end
+    totals = {name: np.zeros((b, w)) for name in ("battery", "motor", *ENERGY_TERMS)}
+    regime_steps = np.zeros((b, w, len(REGIMES)), dtype=np.int64)
+    codes = np.arange(len(REGIMES), dtype=np.int8)
+    active_steps = np.zeros(b, dtype=np.int64)
+    slip_sum = np.zeros((b, w))
+    overloaded_steps = np.zeros((b, w), dtype=np.int64)
+    max_sinkage = np.zeros((b, w))
     duration = np.zeros(b)
     elevation0 = model.terrain.elevation_at(state.position)
     records = []
@@ -80,18 +82,17 @@ def simulate(model: BatchModel, settings: SimulationSettings, *, progress=None) 
         state, ch = step(model, state, dt, active)
         live = active[:, None]
         # --- bookkeeping of the rovers still running
-        wdt = np.where(live, dt, 0.0)
-        totals["battery"] += (ch["battery_power"] * wdt).sum(axis=1)
-        totals["motor"] += (ch["motor_power"] * wdt).sum(axis=1)
+        wdt = dt * live
+        totals["battery"] += ch["battery_power"] * wdt
+        totals["motor"] += ch["motor_power"] * wdt
         for term in ENERGY_TERMS:
-            totals[term] += (ch[f"{term}_power"] * wdt).sum(axis=1)
+            totals[term] += ch[f"{term}_power"] * wdt
         regime = ch["regime"]
-        for code in range(len(REGIMES)):
-            regime_time[:, code] += ((regime == code) * wdt).sum(axis=1)
-        active_time += np.where(active, dt * w, 0.0)
-        slip_sum += (ch["slip"] * wdt).sum(axis=1)
-        overloaded_steps += (ch["overloaded"] & live).sum(axis=1)
-        max_sinkage = np.maximum(max_sinkage, np.where(live, ch["sinkage"], 0.0).max(axis=1))
+        regime_steps += (regime[..., None] == codes) & live[..., None]
+        active_steps += active
+        slip_sum += ch["slip"] * live
+        overloaded_steps += ch["overloaded"] & live
+        np.maximum(max_sinkage, ch["sinkage"] * live, out=max_sinkage)
         duration = np.where(active, state.time, duration)
         if settings.record and k % settings.record_every == 0:
             records.append(_record(model, state, ch, totals["battery"]))
@@ -112,6 +113,12 @@ def simulate(model: BatchModel, settings: SimulationSettings, *, progress=None) 
         del old
     if progress is not None:
         progress(1.0)
+    totals = {name: value.sum(axis=1) for name, value in totals.items()}
+    regime_time = regime_steps.sum(axis=1) * dt
+    active_time = active_steps * dt * w
+    slip_sum = slip_sum.sum(axis=1) * dt
+    overloaded_steps = overloaded_steps.sum(axis=1)
+    max_sinkage = max_sinkage.max(axis=1)
     # energy stored in motion and height, for the balance check
     kinetic = 0.5 * model.mass * state.speed**2 + 0.5 * (model.inertia * state.angular_speed**2).sum(axis=1)
     potential = model.weight * (model.terrain.elevation_at(state.position) - elevation0)

@@ -92,6 +92,8 @@ class Terrain:
         return np.clip(np.searchsorted(self.zone_start, x, side="right") - 1, 0, len(self.zones) - 1)
 
     def soil_at(self, x) -> dict:
-        """Every soil value of SOIL_FIELDS at ``x``, as arrays shaped like ``x``."""
+        """Every soil value of SOIL_FIELDS at ``x``: arrays shaped like ``x`` (floats for one zone)."""
+        if len(self.zones) == 1:
+            return {name: float(column[0]) for name, column in self.soil_table.items()}
         index = self.zone_at(x)
         return {name: column[index] for name, column in self.soil_table.items()}
