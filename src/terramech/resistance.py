@@ -164,6 +164,10 @@ def evaluate_forces(soil, wheel, normal_load, slip, bulldozing=True, braked=Fals
     z, length, area = state.sinkage, state.contact_length, state.contact_area
     b, c, phi = wheel.width, soil.cohesion, soil.friction_angle
 
+    if isinstance(bulldozing, np.bool_):
+        bulldozing = bool(bulldozing)  # one element of a per-wheel switch array acts as a Python bool
+    if isinstance(braked, np.bool_):
+        braked = bool(braked)
     compression = f.compression_resistance(z, b, soil.k_c, soil.k_phi, soil.n)
     if bulldozing is False:
         bull = 0.0 * z

@@ -27,7 +27,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from terramech import SoilParameter, WheelForces, WheelResistance, WheelSoilContact
+from terramech import ParameterError, SoilParameter, WheelForces, WheelResistance, WheelSoilContact
 
 FIELDS = tuple(fld.name for fld in dataclasses.fields(WheelForces))
 FLAGS = ("overloaded", "embedded")
@@ -265,21 +265,18 @@ def test_as_dict_and_parts(lrv_resistance, lunar_soil, lrv_wheel):
 # ----------------------------------------------------------------------------- known problems
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "WheelResistance requires unit_weight even with bulldozing=False, only because the contact state "
-    "always computes the safe load (eq. 11): the hit-lss1-simulant preset, which has K, cannot give a "
-    "tractive force at all (ParameterError: 'SoilParameter.unit_weight is not given ... the safe load "
-    "(eq. 11) needs it'). Sinkage, R_c, R_r and H need no unit weight."))
-def test_traction_without_unit_weight(lrv_wheel):
-    forces = resistance(SoilParameter.from_preset("hit-lss1-simulant"), lrv_wheel).evaluate(
-        283.5, 0.2, bulldozing=False)
+def test_traction_without_unit_weight_is_refused_with_a_clear_error(lrv_wheel):
+    # Decision (docs/model.md): the contact state always carries the safe load (eq. 11), which needs
+    # gamma; a soil whose source gives none is refused with an error saying how to supply it, rather
+    # than a state with a missing or invented safe load.
+    soil = SoilParameter.from_preset("hit-lss1-simulant")
+    with pytest.raises(ParameterError, match=r"unit_weight is not given .*hit-lss1-simulant.*unit_weight=\.\.\."):
+        resistance(soil, lrv_wheel).evaluate(283.5, 0.2, bulldozing=False)
+    # given a unit weight (1.85 t/m^3 x 1.62 m/s^2 = 2997 N/m^3, illustrative), traction works
+    forces = resistance(soil.replace(unit_weight=2997.0), lrv_wheel).evaluate(283.5, 0.2, bulldozing=False)
     assert forces.bulldozing == 0.0 and forces.tractive_force > 0.0
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "bulldozing=np.False_ or braked=np.True_ (a numpy bool, e.g. one element of a per-wheel array) is not "
-    "the Python singleton the `is False` / `is True` tests look for, so a scalar evaluation goes through "
-    "np.where and returns 0-d ndarray / np.float64 fields instead of Python floats."))
 def test_numpy_bool_switches_give_python_floats(lrv_resistance):
     forces = lrv_resistance.evaluate(283.5, 0.2, bulldozing=np.False_, braked=np.True_)
     assert forces.bulldozing == 0.0 and forces.rolling == 56.7
