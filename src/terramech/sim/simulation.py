@@ -95,7 +95,7 @@ def simulate(model: BatchModel, settings: SimulationSettings, *, progress=None) 
         np.maximum(max_sinkage, ch["sinkage"] * live, out=max_sinkage)
         duration = np.where(active, state.time, duration)
         if settings.record and k % settings.record_every == 0:
-            records.append(_record(model, state, ch, totals["battery"]))
+            records.append(_record(model, state, ch, totals["battery"].sum(axis=1)))
         # --- events
         spinning = np.all((regime == REGIMES.index("spin")) | ~driven, axis=1) & driven.any(axis=1)
         slow = np.abs(state.speed) < settings.stuck_speed
