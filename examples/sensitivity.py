@@ -1,0 +1,53 @@
+"""Sensitivity of the default scenario to the rover values that are estimates, not public facts.
+
+Runs the apollo15-traverse scenario as one batch: the nominal rover and each estimated
+value at half and at one and a half times its nominal value (an efficiency at most 1), and prints energy per
+distance, duration and mean slip relative to the nominal run.
+
+    python examples/sensitivity.py
+"""
+
+from __future__ import annotations
+
+from terramech.config import batch_model, load_scenario
+from terramech.sim import simulate
+
+NOMINAL = {
+    "rover.com_height": ("0.55", "m"),
+    "rover.wheel.inertia": ("0.6", "kg m^2"),
+    "rover.drive.motor_torque": ("1.9", "N m"),
+    "rover.drive.efficiency": ("0.75", ""),
+    "rover.wheel.rolling_coefficient": ("0.05", ""),
+}
+
+
+def cases():
+    yield "nominal", []
+    for key, (value, unit) in NOMINAL.items():
+        for factor in (0.5, 1.5):
+            scaled = float(value) * factor
+            if key.endswith("efficiency"):
+                scaled = min(scaled, 1.0)   # an efficiency cannot pass 1
+            text = f'"{scaled:g} {unit}"' if unit else f"{scaled:g}"
+            yield f"{key} = {text.strip(chr(34))}", [f"{key}={text}"]
+
+
+def main():
+    labels, configs = [], []
+    for label, overrides in cases():
+        labels.append(label)
+        configs.append(load_scenario("apollo15-traverse", overrides + ["simulation.record_every=100"])[0])
+    model, settings = batch_model(configs)
+    result = simulate(model, settings)
+    base = result.summary[0]
+    print(f"{'case':40s} {'termination':12s} {'E/d [J/m]':>10s} {'dE/d':>8s} {'duration [s]':>13s} "
+          f"{'d dur':>8s} {'mean slip':>9s}")
+    for label, s in zip(labels, result.summary):
+        de = s["energy_per_distance"] / base["energy_per_distance"] - 1.0
+        dd = s["duration"] / base["duration"] - 1.0
+        print(f"{label:40s} {s['termination']:12s} {s['energy_per_distance']:10.1f} {100 * de:+7.1f}% "
+              f"{s['duration']:13.1f} {100 * dd:+7.1f}% {s['mean_slip']:9.3f}")
+
+
+if __name__ == "__main__":
+    main()
