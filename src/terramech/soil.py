@@ -160,6 +160,13 @@ class SoilParameter:
             raise ParameterError(
                 f"SoilParameter preset {name!r} is unknown{suggest(name, presets) or '.'} "
                 f"Known presets: {', '.join(presets)}.", field="preset", value=name)
+        allowed = ("k_c", "k_phi", "n", "cohesion", "friction_angle", "unit_weight", "shear_modulus",
+                   "N_q", "N_c", "N_gamma", "K_c", "K_gamma", "name", "source")
+        for key in overrides:
+            if key not in allowed:
+                raise ParameterError(
+                    f"SoilParameter.from_preset({name!r}) got an unknown field {key!r}{suggest(key, allowed) or '.'} "
+                    f"Fields: {', '.join(allowed)}.", field=key)
         p = presets[name]
         values = dict(k_c=p.k_c, k_phi=p.k_phi, n=p.n, cohesion=p.cohesion, friction_angle=p.friction_angle,
                       unit_weight=p.unit_weight, shear_modulus=p.shear_modulus, name=p.name, source=p.source)
