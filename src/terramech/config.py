@@ -21,7 +21,17 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import pydantic
-from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    StrictBool,
+    StrictInt,
+    field_validator,
+    model_validator,
+)
 
 from .errors import ConfigError, ParameterError, suggest
 from .units import to_si
@@ -38,12 +48,17 @@ def Q(unit: str, **constraints):  # noqa: N802 - reads as a type: Q("m")
     def convert(value):
         if isinstance(value, (int, float)) and not isinstance(value, bool) and unit in ("", "rad"):
             return float(value) if unit == "" else _bare_angle(value)
-        try:
-            return to_si(value, unit, field="value")
-        except ParameterError as error:
-            raise ValueError(str(error).removeprefix("value = ").removeprefix("value ")) from None
+        return _si(value, unit)
 
     return Annotated[float, BeforeValidator(convert), Field(json_schema_extra={_UNIT_KEY: unit}, **constraints)]
+
+
+def _si(value, unit: str) -> float:
+    """``to_si`` with its error as the ValueError pydantic reports (the key is named by the caller)."""
+    try:
+        return to_si(value, unit, field="value")
+    except ParameterError as error:
+        raise ValueError(str(error).removeprefix("value = ").removeprefix("value ")) from None
 
 
 def _bare_angle(value):
@@ -56,7 +71,9 @@ def _finite(value: float) -> float:
     return value
 
 
-Ratio = Annotated[float, AfterValidator(_finite)]
+# strict: TOML has real numbers, so "0.05" (a string) or true (a bool) is a mistake, not a number
+Ratio = Annotated[float, Field(strict=True), AfterValidator(_finite)]
+Count = StrictInt  # 3, not 3.0, "3" or true
 
 
 class _Section(BaseModel):
@@ -74,7 +91,7 @@ class WheelConfig(_Section):
     width: Q("m", gt=0)
     rolling_coefficient: Annotated[Ratio, Field(ge=0, le=1)]
     braked_rolling_coefficient: Annotated[Ratio, Field(ge=0, le=1)]
-    grouser_count: Annotated[int, Field(ge=0)] = 0
+    grouser_count: Annotated[Count, Field(ge=0)] = 0
     grouser_height: Q("m", ge=0) = 0.0
     inertia: Q("kg*m^2", gt=0)
 
@@ -92,8 +109,8 @@ class BrakeConfig(_Section):
 
 class AxleConfig(_Section):
     position: Q("m")
-    wheels: Annotated[int, Field(ge=1)] = 2
-    driven: bool = True
+    wheels: Annotated[Count, Field(ge=1)] = 2
+    driven: StrictBool = True
     suspension_stiffness: Q("N/m", gt=0) = 1.0e5
     wheel: WheelConfig | None = None
     drive: DriveConfig | None = None
@@ -122,13 +139,33 @@ class SoilZoneConfig(_Section):
     start: Q("m", ge=0) = 0.0
     preset: str | None = None
     n: Annotated[Ratio, Field(gt=0, lt=3)] | None = None
-    k_c: str | float | None = None
-    k_phi: str | float | None = None
+    k_c: str | int | float | None = None      # unit N/m^(n+1), checked by _modulus_with_unit
+    k_phi: str | int | float | None = None    # unit N/m^(n+2)
     cohesion: Q("Pa", ge=0) | None = None
     friction_angle: Q("rad", ge=0, lt=math.pi / 2) | None = None
     unit_weight: Q("N/m^3", gt=0) | None = None
     shear_modulus: Q("m", gt=0) | None = None
     source: str = ""
+
+    @field_validator("k_c", "k_phi")
+    @classmethod
+    def _modulus_with_unit(cls, raw, info):
+        """k_c and k_phi carry their unit, N/m^(n+1) and N/m^(n+2), with n of the zone or its preset."""
+        if raw is None:
+            return raw
+        from .soil import soil_presets
+
+        n = info.data.get("n")
+        preset = soil_presets().get(info.data.get("preset") or "")
+        if n is None and preset is not None:
+            n = preset.n
+        if n is None:  # n missing or invalid: reported on its own; a bare number is wrong for any n
+            if isinstance(raw, (int, float)):
+                power = "n+1" if info.field_name == "k_c" else "n+2"
+                raise ValueError(f"{raw!r} has no unit; write it with its unit N/m^({power})")
+            return raw
+        _si(raw, _modulus_unit(info.field_name, n))
+        return raw  # kept as written: resolved_toml writes it back unchanged
 
     @model_validator(mode="after")
     def _preset_or_values(self):
@@ -157,14 +194,18 @@ class SoilZoneConfig(_Section):
             if getattr(self, key) is not None:
                 values[key] = getattr(self, key)
         n = values["n"]
-        for key, exponent in (("k_c", n + 1.0), ("k_phi", n + 2.0)):
+        for key in ("k_c", "k_phi"):
             raw = getattr(self, key)
             if raw is not None:
-                unit = f"N/m^{exponent:g}"
-                values[key] = float(raw) if isinstance(raw, (int, float)) else to_si(raw, unit, field=key)
+                values[key] = to_si(raw, _modulus_unit(key, n), field=key)
         if self.source:
             values["source"] = self.source
         return values
+
+
+def _modulus_unit(key: str, n: float) -> str:
+    """``N/m^2.2``: the unit of k_c (``n + 1``) or k_phi (``n + 2``)."""
+    return f"N/m^{n + (1.0 if key == 'k_c' else 2.0):g}"
 
 
 class TerrainConfig(_Section):
@@ -215,9 +256,9 @@ class SimulationConfig(_Section):
     time_limit: Q("s", gt=0) = 1200.0
     stuck_time: Q("s", gt=0) = 5.0
     stuck_speed: Q("m/s", gt=0) = 0.01
-    record_every: Annotated[int, Field(ge=1)] = 1
+    record_every: Annotated[Count, Field(ge=1)] = 1
     slip_speed_floor: Q("m/s", gt=0) = 0.01
-    newton_iterations: Annotated[int, Field(ge=1, le=50)] = 2
+    newton_iterations: Annotated[Count, Field(ge=1, le=50)] = 2
 
 
 class ScenarioConfig(_Section):
@@ -248,12 +289,22 @@ def scenario_path(name_or_path: str) -> Path:
         return path / "config.toml"
     if path.is_file():
         return path
-    raise ConfigError([f"no built-in scenario or file named {name_or_path!r}{suggest(name_or_path, builtin)} "
-                       f"(built-in: {', '.join(builtin)})"], source="terramech run")
+    known = f"built-in: {', '.join(builtin)}"
+    if path.suffix == ".toml" or len(path.parts) > 1:
+        message = f"no such file ({known})" if not path.is_dir() else \
+            f"a directory without config.toml, not a scenario ({known})"
+    else:
+        message = f"no built-in scenario or file of this name{suggest(name_or_path, builtin)} ({known})"
+    raise ConfigError([message], source=name_or_path)
 
 
-def apply_overrides(data: dict, overrides: list[str]) -> dict:
-    """Apply ``KEY=VALUE`` overrides (dotted keys, list indices as numbers) to a raw config dict."""
+def apply_overrides(data: dict, overrides: list[str], source: str = "command line") -> dict:
+    """Apply ``KEY=VALUE`` overrides (dotted keys, list indices as numbers) to a raw config dict.
+
+    VALUE is read as a TOML value (``"5 ms"``, ``3``, ``true``, ``[1, 2]``), or taken as a
+    string if it is not one (``5 ms``, as the shell passes ``--set k="5 ms"``).  Missing
+    tables are created; unknown keys are left for :func:`validate` to report.
+    """
     errors = []
     for item in overrides:
         key, sep, text = item.partition("=")
@@ -266,18 +317,24 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
             value = text.strip()
         parts = key.strip().split(".")
         node = data
-        try:
-            for part in parts[:-1]:
-                node = node[int(part)] if isinstance(node, list) else node.setdefault(part, {})
-            last = parts[-1]
+        for i, part in enumerate(parts):
+            where = ".".join(parts[:i]) or "top level"
+            last = i == len(parts) - 1
             if isinstance(node, list):
-                node[int(last)] = value
+                if not (part.isdigit() and int(part) < len(node)):
+                    errors.append(f"--set {key}: [{where}] is a list of {len(node)}; "
+                                  f"'{part}' is not an index 0 to {len(node) - 1}")
+                    break
+                part = int(part)
+            elif not isinstance(node, dict):
+                errors.append(f"--set {key}: [{where}] is a value ({node!r}), not a table")
+                break
+            if last:
+                node[part] = value
             else:
-                node[last] = value
-        except (ValueError, IndexError, TypeError, AttributeError):
-            errors.append(f"--set {key}: no such place in the config")
+                node = node.setdefault(part, {}) if isinstance(node, dict) else node[part]
     if errors:
-        raise ConfigError(errors, source="terramech run")
+        raise ConfigError(errors, source=source)
     return data
 
 
@@ -291,7 +348,7 @@ def load_scenario(name_or_path: str, overrides: list[str] = ()) -> tuple[Scenari
         raise ConfigError([f"not valid TOML: {error}"], source=label) from None
     except OSError as error:
         raise ConfigError([f"cannot read: {error.strerror}"], source=label) from None
-    data = apply_overrides(data, list(overrides))
+    data = apply_overrides(data, list(overrides), source=label)
     return validate(data, label), label
 
 
@@ -328,6 +385,29 @@ def _inner_model(annotation):
     return None
 
 
+_BOUNDS = {"greater_than": ("gt", ">"), "greater_than_equal": ("ge", ">="), "less_than": ("lt", "<"),
+           "less_than_equal": ("le", "<=")}
+
+
+def _unit_at(loc) -> str | None:
+    """The unit of the value at ``loc`` (a field, or one element of a ``[distance, speed]`` pair)."""
+    if loc and isinstance(loc[-1], int) and len(loc) >= 3:  # element of a tuple inside a list
+        model = _model_at(loc[:-2])
+        field = model.model_fields.get(str(loc[-3])) if model else None
+        units = _tuple_units(field) if field else []
+        return units[loc[-1]] if loc[-1] < len(units) else None
+    model = _model_at(loc)
+    field = model.model_fields.get(str(loc[-1])) if model and loc else None
+    return _unit_of(field) if field else None
+
+
+def _bound(value: float, unit: str | None) -> str:
+    text = f"{value:.6g}"
+    if unit == "rad":
+        return f"{text} rad ({math.degrees(value):.6g} deg)"
+    return f"{text} {unit.replace('*', ' ')}".rstrip() if unit else text
+
+
 def _message(error: dict, data: dict) -> str:
     loc = [p for p in error["loc"] if not (isinstance(p, str) and (p.startswith("function-") or p in
                                                                      ("str", "float", "int", "list")))]
@@ -337,11 +417,21 @@ def _message(error: dict, data: dict) -> str:
     kind = error["type"]
     if kind == "extra_forbidden":
         model = _model_at(loc)
-        hint = suggest(key, model.model_fields) if model else ""
+        if model is None:
+            return f"[{section}] unknown key '{key}'"
+        hint = suggest(key, model.model_fields) or f"; allowed: {', '.join(model.model_fields)}"
         return f"[{section}] unknown key '{key}'{hint}"
     if kind == "missing":
-        return f"[{section}] missing required key '{key}'"
+        unit = _unit_at(loc)
+        needs = f" (a quantity in {unit.replace('*', ' ')}, e.g. {key} = \"1 {unit.replace('*', ' ')}\")" \
+            if unit else ""
+        return f"[{section}] missing required key '{key}'{needs}"
     message = error["msg"].removeprefix("Value error, ")
+    if kind in _BOUNDS:
+        # pydantic compares the SI value: say so, with the unit, so "5 ms" vs "0.05" is not a riddle
+        name, op = _BOUNDS[kind]
+        unit = _unit_at(loc)
+        message = f"must be {op} {_bound(float(error['ctx'][name]), unit)}"
     if error["type"] == "value_error" and error.get("input") is not None and isinstance(error["input"], dict):
         return f"[{'.'.join(keys) or 'top level'}] {message}"
     shown = error.get("input")
@@ -449,7 +539,8 @@ def build(config: ScenarioConfig, label: str = "config"):
         try:
             return make()
         except ParameterError as error:
-            errors.append(f"[{section}] {error}")
+            if f"[{section}] {error}" not in errors:  # axles sharing [rover.wheel] fail alike
+                errors.append(f"[{section}] {error}")
             return None
 
     r = config.rover

@@ -33,20 +33,29 @@ def handle(args) -> int:
     name = Path(args.scenario).stem if args.scenario.endswith(".toml") else Path(args.scenario).name
     out = Path(args.out) if args.out else Path("terramech-out") / name
     show = not args.quiet and sys.stderr.isatty()
-    bar = tqdm(total=100, desc=f"terramech run {name}", unit="%", disable=not show, file=sys.stderr,
-               bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}")
+    bar = None
 
     def progress(fraction):
+        nonlocal bar
+        if bar is None:  # first called once the config is valid: an error never follows a bar
+            bar = tqdm(total=100, desc=f"terramech run {name}", unit="%", disable=not show, file=sys.stderr,
+                       bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}")
         bar.n = round(100 * fraction)
         bar.refresh()
 
     try:
-        outcome = run_scenario(args.scenario, args.overrides, out, progress=progress, plots=not args.no_plots)
+        try:
+            outcome = run_scenario(args.scenario, args.overrides, out, progress=progress,
+                                   plots=not args.no_plots)
+        finally:
+            if bar is not None:
+                bar.close()
     except KeyboardInterrupt:
-        bar.close()
         print(f"terramech run: interrupted; nothing written to {out}", file=sys.stderr)
         return 130
-    bar.close()
+    except OSError as error:  # the results directory cannot be written
+        print(f"terramech run: error: cannot write {out}: {error.strerror or error}", file=sys.stderr)
+        return 1
     summary = outcome["summary"]
     if args.json:
         print(json.dumps({key: summary[key] for key in summary if key != "energy_balance"}, indent=2))
