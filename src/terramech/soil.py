@@ -118,13 +118,20 @@ class SoilParameter:
                             hint=f"Leave {key} out to derive it from friction_angle (eqs. 12-14, 20-21).")
         set_(self, "_overrides", {k: float(v) for k, v in overrides.items() if v is not None})
         phi = self.friction_angle
+        # an override carries through: N_c and N_gamma follow an explicit N_q (eqs. 13, 14),
+        # K_c and K_gamma follow explicit N_c, N_gamma or N_q (eqs. 20, 21)
+        given_nq = self._overrides.get("N_q")
         derived = {
             "N_q": lambda: f.bearing_capacity_factor_q(phi),
-            "N_c": lambda: f.bearing_capacity_factor_c(phi),
-            "N_gamma": lambda: f.bearing_capacity_factor_gamma(phi),
+            "N_c": lambda: f.bearing_capacity_factor_c(phi, given_nq),
+            "N_gamma": lambda: f.bearing_capacity_factor_gamma(phi, given_nq),
             "K_c": lambda: f.cohesive_deformation_modulus(phi, self.N_c),
-            "K_gamma": lambda: f.density_deformation_modulus(phi, self._overrides.get("N_gamma")),
+            "K_gamma": lambda: f.density_deformation_modulus(phi, self._overrides.get("N_gamma"), given_nq),
         }
+        if given_nq is not None and phi == 0.0 and "N_c" not in self._overrides:
+            raise ParameterError(
+                "SoilParameter.N_c cannot be derived from an explicit N_q at friction_angle = 0 "
+                "(eq. 13 divides by tan(phi)); give N_c as well.", field="N_c")
         if "N_gamma" in self._overrides and phi == 0.0 and "K_gamma" not in self._overrides:
             raise ParameterError(
                 "SoilParameter.K_gamma cannot be derived from an explicit N_gamma at friction_angle = 0 "

@@ -182,3 +182,19 @@ def test_require_returns_the_value_or_names_the_user(lunar_soil):
     message = str(info.value)
     assert "'dry-sand-lll'" in message and "the tractive force (eq. 23)" in message
     assert "shear_modulus=..." in message
+
+
+def test_an_explicit_N_q_carries_through_to_N_c_N_gamma_and_the_K():
+    import math as _m
+
+    # phi = 33 deg, tan = 0.6494076, sin(4 phi) = sin(132 deg) = 0.7431448, cos^2 = 0.7033683
+    # N_q = 30: N_c = 29 / 0.6494076 = 44.65608; N_gamma = 2 * 31 * 0.6494076 / (1 + 0.4 * 0.7431448)
+    # = 40.262271 / 1.2972579 = 31.03721; K_c = (44.65608 - 0.6494076) * 0.7033683 = 30.95290
+    # K_gamma = (4 * 31 / 1.2972579 + 1) * 0.7033683 = 96.586157 * 0.7033683 = 67.93570
+    soil = SoilParameter.from_preset("lunar-white-paper", N_q=30.0)
+    assert soil.N_q == 30.0
+    assert soil.N_c == pytest.approx(44.65608, rel=1e-6)      # literals to 7 figures
+    assert soil.N_gamma == pytest.approx(31.03721, rel=1e-6)
+    assert soil.K_c == pytest.approx(30.95290, rel=1e-6)
+    assert soil.K_gamma == pytest.approx(67.93570, rel=1e-6)
+    assert _m.isclose(soil.friction_angle, _m.radians(33.0))

@@ -46,7 +46,7 @@ def bearing_capacity_factor_q(friction_angle):
     return xp.exp(_exponent(xp, phi)) / (2.0 * c * c)
 
 
-def bearing_capacity_factor_c(friction_angle):
+def bearing_capacity_factor_c(friction_angle, N_q=None):
     """Terzaghi's cohesion bearing capacity factor N_c, eq. (13).
 
     ``N_c = (N_q - 1) / tan(phi)``.  At phi = 0 eq. (13) is 0/0; the exact limit
@@ -58,22 +58,28 @@ def bearing_capacity_factor_c(friction_angle):
     ----------
     friction_angle : array_like
         Angle of internal friction, phi, in [0, pi/2). [rad]
+    N_q : array_like, optional
+        An explicit N_q instead of eq. (12); then phi must be > 0 (the phi = 0 limit
+        above is that of eq. 12). [-]
 
     Returns
     -------
     float or ndarray
         N_c. [-]
     """
-    xp = namespace(friction_angle)
+    xp = namespace(friction_angle) if N_q is None else namespace(friction_angle, N_q)
     phi = xp.asarray(friction_angle)
     tan_phi = xp.tan(phi)
-    s = xp.sin(phi)
-    nq_minus_1 = (xp.expm1(_exponent(xp, phi)) + s) / (1.0 - s)
+    if N_q is None:
+        s = xp.sin(phi)
+        nq_minus_1 = (xp.expm1(_exponent(xp, phi)) + s) / (1.0 - s)
+    else:
+        nq_minus_1 = xp.asarray(N_q) - 1.0
     frictional = tan_phi > 0.0
     return xp.where(frictional, nq_minus_1 / xp.where(frictional, tan_phi, 1.0), 1.5 * xp.pi + 1.0)
 
 
-def bearing_capacity_factor_gamma(friction_angle):
+def bearing_capacity_factor_gamma(friction_angle, N_q=None):
     """Bearing capacity factor N_gamma, eq. (14) (Coduto's closed form).
 
     ``N_gamma = 2 (N_q + 1) tan(phi) / (1 + 0.4 sin(4 phi))``.  A fit to Terzaghi's
@@ -84,15 +90,18 @@ def bearing_capacity_factor_gamma(friction_angle):
     ----------
     friction_angle : array_like
         Angle of internal friction, phi, in [0, pi/2). [rad]
+    N_q : array_like, optional
+        An explicit N_q instead of eq. (12). [-]
 
     Returns
     -------
     float or ndarray
         N_gamma. [-]
     """
-    xp = namespace(friction_angle)
+    xp = namespace(friction_angle) if N_q is None else namespace(friction_angle, N_q)
     phi = xp.asarray(friction_angle)
-    return 2.0 * (bearing_capacity_factor_q(phi) + 1.0) * xp.tan(phi) / (1.0 + 0.4 * xp.sin(4.0 * phi))
+    n_q = bearing_capacity_factor_q(phi) if N_q is None else xp.asarray(N_q)
+    return 2.0 * (n_q + 1.0) * xp.tan(phi) / (1.0 + 0.4 * xp.sin(4.0 * phi))
 
 
 def cohesive_deformation_modulus(friction_angle, N_c=None):
@@ -120,7 +129,7 @@ def cohesive_deformation_modulus(friction_angle, N_c=None):
     return (xp.asarray(N_c) - xp.tan(phi)) * c * c
 
 
-def density_deformation_modulus(friction_angle, N_gamma=None):
+def density_deformation_modulus(friction_angle, N_gamma=None, N_q=None):
     """Density modulus of soil deformation K_gamma, eq. (21).
 
     ``K_gamma = (2 N_gamma / tan(phi) + 1) cos**2(phi)``; 72.77 at phi = 33 deg.
@@ -135,16 +144,19 @@ def density_deformation_modulus(friction_angle, N_gamma=None):
         Angle of internal friction, phi. [rad]; > 0 when ``N_gamma`` is given.
     N_gamma : array_like, optional
         Density bearing capacity factor; eq. (14) of ``friction_angle`` if omitted. [-]
+    N_q : array_like, optional
+        An explicit N_q for eq. (14) when ``N_gamma`` is omitted; eq. (12) if omitted. [-]
 
     Returns
     -------
     float or ndarray
         K_gamma. [-]
     """
-    xp = namespace(friction_angle) if N_gamma is None else namespace(friction_angle, N_gamma)
+    xp = namespace(*(v for v in (friction_angle, N_gamma, N_q) if v is not None))
     phi = xp.asarray(friction_angle)
     if N_gamma is None:
-        ratio = 4.0 * (bearing_capacity_factor_q(phi) + 1.0) / (1.0 + 0.4 * xp.sin(4.0 * phi))
+        n_q = bearing_capacity_factor_q(phi) if N_q is None else xp.asarray(N_q)
+        ratio = 4.0 * (n_q + 1.0) / (1.0 + 0.4 * xp.sin(4.0 * phi))
     else:
         ratio = 2.0 * xp.asarray(N_gamma) / xp.tan(phi)
     c = xp.cos(phi)
