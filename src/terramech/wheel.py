@@ -50,7 +50,9 @@ class WheelParameter:
         set_(self, "rolling_coefficient", float(check_range(
             _OWNER, "rolling_coefficient", self.rolling_coefficient, "", low=0.0, high=1.0,
             hint="c_f is the dimensionless ratio R_r / W of eq. (15), not a percentage.")))
-        braked = self.rolling_coefficient if self.braked_rolling_coefficient is None else self.braked_rolling_coefficient
+        braked = self.braked_rolling_coefficient
+        if braked is None:
+            braked = self.rolling_coefficient
         set_(self, "braked_rolling_coefficient", float(check_range(
             _OWNER, "braked_rolling_coefficient", braked, "", low=0.0, high=1.0,
             hint="c_f is the dimensionless ratio R_r / W of eq. (15), not a percentage.")))

@@ -6,8 +6,6 @@ says where its expected value comes from.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose

@@ -7,8 +7,7 @@ import sys
 import matplotlib
 import pytest
 
-from terramech import SoilParameter, WheelParameter, WheelResistance, WheelSoilContact
-from terramech import plotting
+from terramech import SoilParameter, WheelParameter, WheelResistance, WheelSoilContact, plotting
 
 matplotlib.use("Agg")  # no display in tests; plotting draws on the Agg canvas anyway
 

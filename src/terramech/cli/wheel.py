@@ -368,8 +368,8 @@ def _plot(resistance, forces, args) -> None:
     except ImportError as error:
         if str(error) != plotting.MISSING_MATPLOTLIB:
             raise
-        raise UsageError(f"terramech wheel: error: --plot needs matplotlib, which is not installed; "
-                         f'pip install "terramech[plot]"') from None
+        raise UsageError("terramech wheel: error: --plot needs matplotlib, which is not installed; "
+                         'pip install "terramech[plot]"') from None
     except ValueError as error:
         raise UsageError(f"terramech wheel: error: --plot {error}") from None
     except OSError as error:

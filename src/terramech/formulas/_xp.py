@@ -12,6 +12,7 @@ backend needs ``np.errstate``.
 from __future__ import annotations
 
 import math
+
 import numpy as np
 
 __all__ = ["namespace", "scalar", "vector"]

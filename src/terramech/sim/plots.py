@@ -44,7 +44,7 @@ def plot_dashboard(result, index, path):
     ax.legend(loc="best", fontsize="small", ncol=2)
     ax = axes[4]
     regime = ts["regime"][:, index]
-    for w, name in enumerate(names):
+    for w in range(len(names)):
         for code, label in enumerate(REGIMES):
             mask = regime[:, w] == code
             if mask.any():
