@@ -23,7 +23,8 @@ from terramech.sim.torques import REGIMES
 
 BUILTIN = ["apollo15-traverse", "downhill-brakes", "slope-climb", "soft-soil"]
 TIME_LIMIT, TIME_STEP = 5.0, 0.02                                   # [s]
-SHORT = ["--set", 'simulation.time_limit="5 s"', "--set", 'simulation.time_step="20 ms"']
+SHORT = ["--set", 'simulation.time_limit="5 s"', "--set", 'simulation.time_step="20 ms"',
+         "--set", "simulation.record_every=1"]                       # every step a row
 STEPS = 250                                                         # 5 s / 20 ms
 SUMMARY_TYPES = {
     "termination": str, "distance": float, "duration": float, "energy": float,

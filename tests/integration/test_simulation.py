@@ -19,7 +19,8 @@ LRV_MASS, MOON_G = 697.0, 1.62  # the default scenario's rover
 
 
 def run(overrides=(), scenario=BASE):
-    config, label = load_scenario(scenario, list(overrides))
+    # every step recorded, so that timeseries rows are steps
+    config, label = load_scenario(scenario, ["simulation.record_every=1", *overrides])
     model, settings = batch_model([config], label)
     result = simulate(model, settings)
     return result, result.summary[0], model

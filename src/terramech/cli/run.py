@@ -30,7 +30,7 @@ def register(subparsers):
 def handle(args) -> int:
     from tqdm import tqdm
 
-    name = Path(args.scenario).stem if args.scenario.endswith(".toml") else Path(args.scenario).name
+    name = _scenario_name(args.scenario)
     out = Path(args.out) if args.out else Path("terramech-out") / name
     show = not args.quiet and sys.stderr.isatty()
     bar = None
@@ -64,6 +64,26 @@ def handle(args) -> int:
     for note in outcome["notes"]:
         print(f"terramech run: {note}", file=sys.stderr)
     return 0
+
+
+def _scenario_name(scenario: str) -> str:
+    """The ``[scenario] name`` of a built-in, file or results directory, for the default --out.
+
+    Falls back to the file's stem when the file cannot be read; the run itself then
+    reports what is wrong.
+    """
+    import re
+    import tomllib
+
+    from ..config import scenario_path
+
+    try:
+        path = scenario_path(scenario)
+        name = str(tomllib.loads(path.read_text(encoding="utf-8"))["scenario"]["name"])
+    except Exception:  # noqa: BLE001 - any unreadable file: the run reports it properly
+        path = Path(scenario)
+        name = path.stem if path.suffix == ".toml" else path.name
+    return re.sub(r"[^A-Za-z0-9._-]+", "-", name).strip(".-") or "run"
 
 
 def _fmt(value, unit="", digits=4):
