@@ -189,6 +189,38 @@ def _chassis_slope(model: BatchModel, x):
     return np.arctan((terrain.elevation_at(front) - terrain.elevation_at(rear)) / (front - rear))
 
 
+def _implicit_step(model, v, omega, motor, brake, ideal, length, shear_modulus, total_resistance, gravity_force,
+                   dt):
+    """Backward Euler for (V, omega) by semi-smooth Newton; returns (V+, omega+).
+
+    Linearised about the iterate, H+ = H + a (omega+ - omega_k) - c (V+ - V_k) with
+    a = dH/d(omega) >= 0 and c = -dH/dV >= 0.  Each wheel's equation then gives
+    omega+ as a projection (the brake's Coulomb term) that is affine in V+; put into
+    the chassis equation, V+ is one more projection (the resistances' Coulomb term).
+    """
+    radius, inertia, m = model.radius, model.inertia, model.mass
+    hold = dt * brake
+    v_new, omega_new = v.copy(), omega.copy()
+    for _ in range(model.newton_iterations):
+        s, ds_du, ds_dv = regularised_slip(v_new[:, None], omega_new * radius, model.slip_speed_floor)
+        thrust = ideal * f.shear_displacement_factor(s, length, shear_modulus)     # eq. (23) / (26)
+        slope_h = ideal * _shear_factor_slope(np.abs(s) * length / shear_modulus) * length / shear_modulus
+        a = slope_h * ds_du * radius
+        c = -slope_h * ds_dv
+        diag = inertia + dt * radius * a
+        q0 = inertia * omega + dt * motor - dt * radius * (thrust - a * omega_new + c * v_new[:, None])
+        q_now = q0 + dt * radius * c * v_new[:, None]
+        free = np.abs(q_now) > hold                               # brake not holding the wheel
+        beta = np.where(free, dt * radius * c / diag, 0.0)         # omega+ = alpha + beta V+
+        alpha = np.where(free, (q0 - hold * np.sign(q_now)) / diag, 0.0)
+        lhs = m + dt * (c - a * beta).sum(axis=1)
+        rhs = m * v + dt * ((thrust - a * omega_new + c * v_new[:, None] + a * alpha).sum(axis=1) - gravity_force)
+        v_new = np.sign(rhs) * np.maximum(np.abs(rhs) - dt * total_resistance, 0.0) / lhs
+        q = q0 + dt * radius * c * v_new[:, None]
+        omega_new = np.sign(q) * np.maximum(np.abs(q) - hold, 0.0) / diag
+    return v_new, omega_new
+
+
 def step(model: BatchModel, state: State, dt: float, active=None):
     """Advance every rover by ``dt`` [s]; returns (new state, channels of this step).
 
@@ -219,29 +251,10 @@ def step(model: BatchModel, state: State, dt: float, active=None):
     resistance = forces.total_resistance
     ideal, length, shear_modulus = forces.ideal_tractive_force, forces.contact_length, soil.shear_modulus
     gravity_force = model.weight * np.sin(slope)
-    # --- implicit step (backward Euler, semi-smooth Newton; see module docstring)
-    inertia, m = model.inertia, model.mass
-    v_new, omega_new = v.copy(), omega.copy()
+    # --- integrate: implicit step (backward Euler, semi-smooth Newton; see module docstring)
     total_resistance = resistance.sum(axis=1)
-    for _ in range(model.newton_iterations):
-        s, ds_du, ds_dv = regularised_slip(v_new[:, None], omega_new * radius, model.slip_speed_floor)
-        factor = f.shear_displacement_factor(s, length, shear_modulus)
-        thrust = ideal * factor                                   # eq. (23) / (26)
-        slope_h = ideal * _shear_factor_slope(np.abs(s) * length / shear_modulus) * length / shear_modulus
-        a = slope_h * ds_du * radius                              # dH/d(omega)
-        c = -slope_h * ds_dv                                      # -dH/dV
-        diag = inertia + dt * radius * a
-        q0 = inertia * omega + dt * motor - dt * radius * (thrust - a * omega_new + c * v_new[:, None])
-        q_now = q0 + dt * radius * c * v_new[:, None]
-        hold = dt * brake
-        free = np.abs(q_now) > hold
-        beta = np.where(free, dt * radius * c / diag, 0.0)
-        alpha = np.where(free, (q0 - hold * np.sign(q_now)) / diag, 0.0)
-        lhs = m + dt * (c - a * beta).sum(axis=1)
-        rhs = m * v + dt * ((thrust - a * omega_new + c * v_new[:, None] + a * alpha).sum(axis=1) - gravity_force)
-        v_new = np.sign(rhs) * np.maximum(np.abs(rhs) - dt * total_resistance, 0.0) / lhs
-        q = q0 + dt * radius * c * v_new[:, None]
-        omega_new = np.sign(q) * np.maximum(np.abs(q) - hold, 0.0) / diag
+    v_new, omega_new = _implicit_step(model, v, omega, motor, brake, ideal, length, shear_modulus,
+                                      total_resistance, gravity_force, dt)
     # final forces at the new state
     s, _, _ = regularised_slip(v_new[:, None], omega_new * radius, model.slip_speed_floor)
     thrust = ideal * f.shear_displacement_factor(s, length, shear_modulus)
@@ -252,10 +265,9 @@ def step(model: BatchModel, state: State, dt: float, active=None):
     x_new = x + dt * v_new * np.cos(slope)
     if active is not None:
         x_new = np.where(active, x_new, x)
-    longitudinal = m * (v_new - v) / dt + gravity_force
+    longitudinal = model.mass * (v_new - v) / dt + gravity_force
     torques = TorqueBalance.collect(radius, motor, demand, forces.max_tractive_force, resistance, load,
                                     model.weight, slope, brake)
-    moving = v_new != 0.0
     new_state = State(
         time=state.time + dt, position=x_new, speed=v_new, angular_speed=omega_new,
         integral=state.integral + dt * integral_rate * (active if active is not None else 1.0),
@@ -275,9 +287,9 @@ def step(model: BatchModel, state: State, dt: float, active=None):
         "motor_power": motor * omega_new,
         "battery_power": np.maximum(motor * omega_new, 0.0) / model.efficiency,
         "slip_power": thrust * (omega_new * radius - v_new[:, None]),
-        "compaction_power": forces.compression * np.abs(v_new)[:, None] * moving[:, None],
-        "bulldozing_power": forces.bulldozing * np.abs(v_new)[:, None] * moving[:, None],
-        "rolling_power": forces.rolling * np.abs(v_new)[:, None] * moving[:, None],
+        "compaction_power": forces.compression * np.abs(v_new)[:, None],
+        "bulldozing_power": forces.bulldozing * np.abs(v_new)[:, None],
+        "rolling_power": forces.rolling * np.abs(v_new)[:, None],
         "brake_power": brake * np.abs(omega_new),
     }
     return new_state, channels
