@@ -191,8 +191,9 @@ def evaluate_forces(soil, wheel, normal_load, slip, bulldozing=True, braked=Fals
                                                state.grousers_in_contact)
     else:
         ideal = f.ideal_tractive_force(area, normal_load, c, phi)
-    tractive = ideal * f.shear_displacement_factor(slip, length, shear_modulus)
     most = ideal * f.shear_displacement_factor(1.0, length, shear_modulus)
+    tractive = most if type(slip) is float and slip == 1.0 else ideal * f.shear_displacement_factor(
+        slip, length, shear_modulus)
 
     forces = WheelForces(
         slip=slip, normal_load=normal_load, sinkage=z, compression=compression, bulldozing=bull,

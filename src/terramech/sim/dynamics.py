@@ -35,6 +35,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from .. import formulas as f
+from ..formulas._xp import vector
 from ..resistance import evaluate_forces
 from .control import SpeedProfile, control, stop_logic
 from .terrain import Terrain
@@ -44,18 +45,21 @@ from .vehicle import normal_loads
 __all__ = ["BatchModel", "State", "step", "regularised_slip"]
 
 
-def regularised_slip(speed, circumferential_speed, floor):
+def regularised_slip(speed, circumferential_speed, floor, partials=True):
     """Slip (omega r - V) / max(|omega r|, |V|, floor), clipped to [-1, 1], and its partials.
 
-    Returns s, ds/du, ds/dV with u = omega r.  With D the denominator: where D = |u|,
-    ds/du = (1 - s sign(u)) / D and ds/dV = -1 / D; where D = |V|, ds/du = 1 / D and
-    ds/dV = (-1 - s sign(V)) / D; at the floor 1 / D and -1 / D; 0 where clipped.
+    Returns s, ds/du, ds/dV with u = omega r (s alone with ``partials=False``).  With D
+    the denominator: where D = |u|, ds/du = (1 - s sign(u)) / D and ds/dV = -1 / D;
+    where D = |V|, ds/du = 1 / D and ds/dV = (-1 - s sign(V)) / D; at the floor 1 / D
+    and -1 / D; 0 where clipped.
     """
     u, v = circumferential_speed, speed
     au, av = np.abs(u), np.abs(v)
     scale = np.maximum(np.maximum(au, av), floor)
     s_raw = (u - v) / scale
     s = np.clip(s_raw, -1.0, 1.0)
+    if not partials:
+        return s
     inside = (s == s_raw) / scale                                  # 1 / D, or 0 where clipped
     ds_du = inside * (1.0 - np.where((au >= av) & (au >= floor), s * np.sign(u), 0.0))
     ds_dv = inside * (-1.0 - np.where((av > au) & (av >= floor), s * np.sign(v), 0.0))
@@ -63,12 +67,13 @@ def regularised_slip(speed, circumferential_speed, floor):
 
 
 def _shear_factor_slope(x):
-    """d/dx of 1 - (1 - exp(-x)) / x, the bracket of eq. (23) as a function of x = |s| l / K."""
-    small = x < 0.05
-    xs = np.where(small, 1.0, x)
-    closed = (-np.expm1(-xs) - xs * np.exp(-xs)) / (xs * xs)
-    series = 0.5 - x / 3.0 + x * x / 8.0 - x * x * x / 30.0
-    return np.where(small, series, closed)
+    """d/dx of 1 - (1 - exp(-x)) / x, the bracket of eq. (23) as a function of x = |s| l / K.
+
+    (1 - (1 + x) exp(-x)) / x**2, summed as its series 1/2 - x/3 + x**2/8 - x**3/30 below
+    x = 0.05, where the closed form cancels.
+    """
+    return vector.piecewise(x, x >= 0.05, lambda t: (-np.expm1(-t) - t * np.exp(-t)) / (t * t),
+                            lambda t: 0.5 - t * (1.0 / 3.0 - t * (1.0 / 8.0 - t / 30.0)))
 
 
 @dataclass
@@ -256,7 +261,7 @@ def step(model: BatchModel, state: State, dt: float, active=None):
     v_new, omega_new = _implicit_step(model, v, omega, motor, brake, ideal, length, shear_modulus,
                                       total_resistance, gravity_force, dt)
     # final forces at the new state
-    s, _, _ = regularised_slip(v_new[:, None], omega_new * radius, model.slip_speed_floor)
+    s = regularised_slip(v_new[:, None], omega_new * radius, model.slip_speed_floor, partials=False)
     thrust = ideal * f.shear_displacement_factor(s, length, shear_modulus)
     if active is not None:
         keep = ~active
