@@ -153,7 +153,7 @@ def test_a_batch_of_64_matches_64_single_runs():
         configs.append(load_scenario(BASE, overrides + extra)[0])
     model, settings = batch_model(configs)
     batch = simulate(model, settings)
-    for i in range(0, 64, 9):
+    for i in range(64):
         single_model, _ = batch_model([configs[i]])
         single = simulate(single_model, settings)
         for key in ("distance", "energy", "max_sinkage", "mean_slip"):
