@@ -4,7 +4,7 @@ Implements NASA's white paper "Terramechanics for LTV Modeling and Simulation"
 (Li & Bingham, NASA JSC).  SI units and radians throughout the Python API.
 """
 
-from . import formulas
+from . import formulas, sim
 from .contact import ContactState, WheelSoilContact
 from .errors import ConfigError, ParameterError, TerramechError
 from .formulas import slip_ratio
@@ -28,6 +28,7 @@ __all__ = [
     "WheelResistance",
     "WheelSoilContact",
     "formulas",
+    "sim",
     "load_result",
     "run_scenario",
     "slip_ratio",

@@ -213,3 +213,23 @@ def test_every_regime_occurs_in_some_builtin_scenario(scenario_runs):
 def test_regime_fractions_are_fractions(scenario_runs):
     for s in scenario_runs.values():
         assert sum(s["regime_fraction"].values()) == pytest.approx(1.0, abs=1e-9)  # rounding of sums
+
+
+def test_a_six_wheeled_rover_on_three_axles_carries_its_weight():
+    # three axles on equal springs (statically indeterminate): loads from heave + pitch, never negative,
+    # and on level ground at steady speed they carry m g exactly: 900 kg * 1.62 m/s^2 = 1458 N
+    soil = tm.SoilParameter.from_preset("lunar-white-paper")
+    wheel = tm.WheelParameter(diameter=0.818, width=0.23, rolling_coefficient=0.05, braked_rolling_coefficient=0.2)
+    drive = tm.sim.Drive(motor_torque=1.9, gear_ratio=80.0, max_motor_speed=1047.2, efficiency=0.75)
+    axles = [tm.sim.Axle(position=p, wheel=wheel, inertia=0.6, drive=drive, brake_torque=150.0) for p in (0, 1.5, 3)]
+    rover = tm.sim.Rover(mass=900.0, com_position=1.5, com_height=0.6, axles=tuple(axles), gravity=1.62)
+    terrain = tm.sim.Terrain([0.0, 120.0], [0.0, 0.0], [tm.sim.SoilZone(0.0, soil)])
+    model = tm.sim.BatchModel.from_rovers([rover], [tm.sim.Controller(kp=300.0, ki=100.0)], terrain,
+                                          tm.sim.SpeedProfile((0.0,), (2.0,)))
+    result = simulate(model, tm.sim.SimulationSettings(time_step=0.02, time_limit=120.0))
+    load = result.timeseries["normal_load"][:, 0]
+    assert result.summary[0]["termination"] == "completed"
+    assert load.shape[1] == 6 and load.min() > 0.0
+    assert load[-1].sum() == pytest.approx(1458.0, rel=1e-9)   # exact balance, rounding only
+    # the middle axle carries about a third (no pitch at steady level driving, traction moment aside)
+    assert load[-1, 2:4].sum() == pytest.approx(1458.0 / 3, rel=0.02)
