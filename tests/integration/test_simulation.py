@@ -233,3 +233,31 @@ def test_a_six_wheeled_rover_on_three_axles_carries_its_weight():
     assert load[-1].sum() == pytest.approx(1458.0, rel=1e-9)   # exact balance, rounding only
     # the middle axle carries about a third (no pitch at steady level driving, traction moment aside)
     assert load[-1, 2:4].sum() == pytest.approx(1458.0 / 3, rel=0.02)
+
+
+def test_a_strong_drive_at_the_largest_step_is_stable():
+    # A 2816 kg rover with 371 N m stall torque per wheel: explicit, its torque-speed line would be
+    # unstable above dt = 2 I w_max / T = 2 * 0.6 * 13.09 / 371 = 42 ms and it chattered into a false
+    # "stuck" at 50 ms; implicit, 50 ms gives the 10 ms answer.
+    heavy = [flat("60 m"), 'rover.mass="2816 kg"', 'rover.drive.motor_torque="4.64 N m"',
+             'simulation.time_limit="60 s"']
+    coarse = run(heavy + ['simulation.time_step="50 ms"'])[1]
+    fine = run(heavy + ['simulation.time_step="10 ms"'])[1]
+    assert coarse["termination"] == fine["termination"] == "completed"
+    assert coarse["duration"] == pytest.approx(fine["duration"], rel=1e-2)   # the 1 %
+    assert abs(coarse["energy_balance"]["residual_fraction"]) < 1e-2
+
+
+def test_more_newton_iterations_converge_instead_of_cycling():
+    # slow (0.35 m/s), heavy rover: thrust is concave for s > 0 and convex for s < 0, and a Newton step
+    # across s = 0 cycled; restarted at s = 0 it converges, so more iterations may only get closer
+    slow = [flat("60 m"), 'rover.mass="2532 kg"', 'controller.kp="1650 N m s/m"', 'controller.ki="6 N m/m"',
+            'controller.target_speed="0.35 m/s"', 'rover.drive.motor_torque="9.3 N m"', 'rover.brake.torque="409 N m"',
+            'simulation.time_limit="20 s"', 'simulation.time_step="20 ms"']
+    two = run(slow)[1]
+    ten = run(slow + ["simulation.newton_iterations=10"])[1]
+    for s in (two, ten):
+        e = s["energy_balance"]
+        throughput = sum(abs(v) for k, v in e.items() if k not in ("residual", "residual_fraction", "battery"))
+        assert abs(e["residual"]) < 1e-2 * throughput   # the 1 %, of all energy moved
+    assert ten["distance"] == pytest.approx(two["distance"], rel=1e-2)

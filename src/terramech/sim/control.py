@@ -8,7 +8,7 @@ import numpy as np
 
 from ..errors import ParameterError, check_range
 
-__all__ = ["SpeedProfile", "Controller", "control", "stop_logic"]
+__all__ = ["SpeedProfile", "Controller", "available_torque", "control", "stop_logic"]
 
 
 @dataclass(frozen=True)
@@ -76,40 +76,49 @@ class Controller:
         check_range("Controller", "hold_speed", self.hold_speed, "m/s", low=0.0)
 
 
-def control(speed, target, integral, kp, ki, hold_speed, stall_torque, available_torque, brake_torque):
-    """One controller step: motor torque demand, applied torque, brake torque, integrator rate.
+def available_torque(stall_torque, angular_speed, max_wheel_speed):
+    """Most torque a DC drive gives at the wheel: its torque–speed line. [N m]
+
+    ``stall_torque (1 - omega / max_wheel_speed)``, clipped to [0, stall_torque]: the
+    stall torque at rest (and when the wheel is driven backwards), nothing at the
+    no-load speed and above.
+    """
+    return stall_torque * np.clip(1.0 - angular_speed / max_wheel_speed, 0.0, 1.0)
+
+
+def control(speed, target, integral, kp, ki, hold_speed, stall_torque, available, brake_torque):
+    """One controller step: motor torque demand, brake torque, integrator rate.
 
     The PI output u = kp e + ki I (e = target - speed) asks for motor torque when
-    positive and brake torque when negative.  The motor delivers at most
-    ``available_torque`` (its torque–speed line); the brake at most
-    ``brake_torque``.  Anti-windup by clamping: the integrator stops when the output
-    is saturated in the direction the error pushes.  With a zero target and the
-    rover slower than ``hold_speed`` the brakes are applied fully (parking).
+    positive and brake torque when negative.  The demand is clipped to the motor's
+    stall torque; the torque the motor applies is at most its torque–speed line at the
+    end of the step (see :func:`available_torque`; the implicit step applies it).  The
+    brake gives at most ``brake_torque``.  Anti-windup by clamping: the integrator
+    stops when the output is saturated (beyond ``available``, the line at the current
+    speed, or the brake limit) in the direction the error pushes.  With a zero target
+    and the rover slower than ``hold_speed`` the brakes are applied fully (parking).
 
     Shapes: speed, target, integral, gains (B,); torques (B, W).
 
     Returns
     -------
-    demand, motor, brake : ndarray (B, W)
-        Torque asked of the motor (clipped to its stall torque), torque it applies,
-        brake torque applied. [N m]
+    demand, brake : ndarray (B, W)
+        Torque asked of the motor (clipped to its stall torque), brake torque. [N m]
     integral_rate : ndarray (B,)
         d(integral)/dt. [m/s]
     """
     error = target - speed
     u = (kp * error + ki * integral)[:, None]
     demand = np.clip(u, 0.0, stall_torque)
-    motor = np.minimum(demand, available_torque)
     brake = np.clip(-u, 0.0, brake_torque)
     parking = ((target <= 0.0) & (np.abs(speed) < hold_speed))[:, None]
     brake = np.where(parking, brake_torque, brake)
-    motor = np.where(parking, 0.0, motor)
     demand = np.where(parking, 0.0, demand)
     driven = stall_torque > 0.0
-    high = np.all((u >= available_torque) | ~driven, axis=1) & (error > 0.0)
+    high = np.all((u >= available) | ~driven, axis=1) & (error > 0.0)
     low = np.all(-u >= brake_torque, axis=1) & (error < 0.0)
     integral_rate = np.where(high | low, 0.0, error)
-    return demand, motor, brake, integral_rate
+    return demand, brake, integral_rate
 
 
 def stop_logic(profile: SpeedProfile, position, speed, stop_index, stop_timer, hold_speed, dt):

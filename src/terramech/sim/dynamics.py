@@ -37,7 +37,7 @@ import numpy as np
 from .. import formulas as f
 from ..formulas._xp import vector
 from ..resistance import evaluate_forces
-from .control import SpeedProfile, control, stop_logic
+from .control import SpeedProfile, available_torque, control, stop_logic
 from .terrain import Terrain
 from .torques import TorqueBalance
 from .vehicle import normal_loads
@@ -194,26 +194,45 @@ def _chassis_slope(model: BatchModel, x):
     return np.arctan((terrain.elevation_at(front) - terrain.elevation_at(rear)) / (front - rear))
 
 
-def _implicit_step(model, v, omega, motor, brake, ideal, length, shear_modulus, total_resistance, gravity_force,
+def _implicit_step(model, v, omega, demand, brake, ideal, length, shear_modulus, total_resistance, gravity_force,
                    dt):
     """Backward Euler for (V, omega) by semi-smooth Newton; returns (V+, omega+).
 
     Linearised about the iterate, H+ = H + a (omega+ - omega_k) - c (V+ - V_k) with
-    a = dH/d(omega) >= 0 and c = -dH/dV >= 0.  Each wheel's equation then gives
+    a = dH/d(omega) >= 0 and c = -dH/dV >= 0, and the motor torque
+    min(demand, line(omega+)) = T_k + g (omega+ - omega_k) with g = dT/d(omega) <= 0 on
+    the sloped part of the torque–speed line (implicit too: explicit, the line is
+    unstable for dt > 2 I omega_max / T_stall).  Each wheel's equation then gives
     omega+ as a projection (the brake's Coulomb term) that is affine in V+; put into
     the chassis equation, V+ is one more projection (the resistances' Coulomb term).
     """
     radius, inertia, m = model.radius, model.inertia, model.mass
+    stall, top = model.stall_torque, model.max_wheel_speed
     hold = dt * brake
     v_new, omega_new = v.copy(), omega.copy()
+    s_previous = None
     for _ in range(model.newton_iterations):
         s, ds_du, ds_dv = regularised_slip(v_new[:, None], omega_new * radius, model.slip_speed_floor)
+        if s_previous is not None:
+            # Thrust is odd in slip: concave for s > 0, convex for s < 0.  A Newton step that
+            # jumps across s = 0 can cycle between the two sides; restarted at s = 0 (where the
+            # tangent lies on the safe side of both branches) it converges monotonically.
+            crossed = s * s_previous < 0.0
+            if crossed.any():
+                omega_new = np.where(crossed, v_new[:, None] / radius, omega_new)
+                s, ds_du, ds_dv = regularised_slip(v_new[:, None], omega_new * radius, model.slip_speed_floor)
+        s_previous = s
         thrust = ideal * f.shear_displacement_factor(s, length, shear_modulus)     # eq. (23) / (26)
         slope_h = ideal * _shear_factor_slope(np.abs(s) * length / shear_modulus) * length / shear_modulus
         a = slope_h * ds_du * radius
         c = -slope_h * ds_dv
-        diag = inertia + dt * radius * a
-        q0 = inertia * omega + dt * motor - dt * radius * (thrust - a * omega_new + c * v_new[:, None])
+        line = available_torque(stall, omega_new, top)
+        on_line = (line < demand) & (omega_new > 0.0) & (omega_new < top)
+        g = np.where(on_line, -stall / top, 0.0)
+        torque = np.minimum(demand, line)
+        diag = inertia + dt * radius * a - dt * g
+        q0 = inertia * omega + dt * (torque - g * omega_new) - dt * radius * (thrust - a * omega_new
+                                                                             + c * v_new[:, None])
         q_now = q0 + dt * radius * c * v_new[:, None]
         free = np.abs(q_now) > hold                               # brake not holding the wheel
         beta = np.where(free, dt * radius * c / diag, 0.0)         # omega+ = alpha + beta V+
@@ -242,8 +261,8 @@ def step(model: BatchModel, state: State, dt: float, active=None):
     stopping, stop_index, stop_timer = stop_logic(model.profile, x, v, state.stop_index, state.stop_timer,
                                                   model.hold_speed, dt)
     target = np.where(stopping, 0.0, model.profile.at(x))
-    available = model.stall_torque * np.clip(1.0 - np.abs(omega) / model.max_wheel_speed, 0.0, 1.0)
-    demand, motor, brake, integral_rate = control(
+    available = available_torque(model.stall_torque, omega, model.max_wheel_speed)
+    demand, brake, integral_rate = control(
         v, target, state.integral, model.kp, model.ki, model.hold_speed, model.stall_torque, available,
         model.brake_torque)
     braked = brake > 0.0
@@ -258,8 +277,9 @@ def step(model: BatchModel, state: State, dt: float, active=None):
     gravity_force = model.weight * np.sin(slope)
     # --- integrate: implicit step (backward Euler, semi-smooth Newton; see module docstring)
     total_resistance = resistance.sum(axis=1)
-    v_new, omega_new = _implicit_step(model, v, omega, motor, brake, ideal, length, shear_modulus,
+    v_new, omega_new = _implicit_step(model, v, omega, demand, brake, ideal, length, shear_modulus,
                                       total_resistance, gravity_force, dt)
+    motor = np.minimum(demand, available_torque(model.stall_torque, omega_new, model.max_wheel_speed))
     # final forces at the new state
     s = regularised_slip(v_new[:, None], omega_new * radius, model.slip_speed_floor, partials=False)
     thrust = ideal * f.shear_displacement_factor(s, length, shear_modulus)
