@@ -137,7 +137,7 @@ def test_backward_euler_converges_at_first_order():
         result = run([f'simulation.time_step="{dt}"', 'simulation.time_limit="8 s"'])[0]
         x.append(result.timeseries["position"][-1, 0])
     ratio = (x[0] - x[1]) / (x[1] - x[2])
-    assert 1.6 < ratio < 2.6  # measured 2.02; the band allows for the controller's discrete events
+    assert 1.6 < ratio < 2.6  # measured 1.98; the band allows for the controller's discrete events
     assert abs(x[0] - x[1]) < 0.01 * x[1]
 
 
