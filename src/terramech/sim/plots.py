@@ -67,11 +67,17 @@ def plot_profile(result, index, path, terrain=None):
     fig = Figure(figsize=(10, 4), constrained_layout=True)
     ax = fig.subplots()
     if terrain is not None:
-        ax.plot(terrain.distance, terrain.elevation, color="saddlebrown", lw=2, label="terrain")
-    ax.plot(ts["position"][:, index], ts["elevation"][:, index], color="tab:blue", lw=1.5, label="rover track")
+        ax.plot(terrain.distance, terrain.elevation, color="saddlebrown", lw=4, alpha=0.6, label="terrain")
+        ends = [*terrain.zone_start[1:], terrain.length]
+        for k, (zone, end) in enumerate(zip(terrain.zones, ends)):
+            ax.axvspan(zone.start, end, color="khaki" if k % 2 == 0 else "tan", alpha=0.25, lw=0)
+            ax.text(0.5 * (zone.start + end), 1.0, zone.soil.name or zone.soil.source or f"soil zone {k + 1}",
+                    transform=ax.get_xaxis_transform(), ha="center", va="bottom", fontsize="small")
+    ax.plot(ts["position"][:, index], ts["elevation"][:, index], "--", color="tab:blue", lw=1.5,
+            label="rover track")
     ax.plot(ts["position"][-1, index], ts["elevation"][-1, index], "o", color="tab:red", label="end")
     ax.set_xlabel("horizontal distance [m]")
     ax.set_ylabel("elevation [m]")
     ax.legend(loc="best")
-    ax.set_title(f"{result.names[index]}: traverse profile")
+    ax.set_title(f"{result.names[index]}: traverse profile", pad=18)
     return save_figure(fig, path)
