@@ -89,3 +89,12 @@ def test_regularised_slip_partials_match_finite_differences():
     # central differences with h = 1e-7 on O(1) functions: truncation and rounding ~1e-7
     assert_allclose(ds_du, fd_u, rtol=1e-5, atol=1e-6)
     assert_allclose(ds_dv, fd_v, rtol=1e-5, atol=1e-6)
+
+
+def test_a_recording_too_large_for_memory_is_refused_before_the_run():
+    from terramech.sim.simulation import _check_recording_size
+
+    # 37 730 rows x 1000 rovers x (7 + 4 * 9) channels x 8 bytes = 13.0 GB > 4 GiB
+    with pytest.raises(tm.ParameterError, match=r"record=False"):
+        _check_recording_size(37_730, 1000, 4)
+    _check_recording_size(37_730, 1, 4)   # one rover: 13 MB, fine

@@ -77,6 +77,8 @@ def simulate(model: BatchModel, settings: SimulationSettings, *, progress=None) 
     elevation0 = model.terrain.elevation_at(state.position)
     records = []
     steps = int(np.ceil(settings.time_limit / dt - 1e-9))
+    if settings.record:
+        _check_recording_size(steps // settings.record_every + 1, b, w)
     for k in range(steps):
         old = state
         state, ch = step(model, state, dt, active)
@@ -157,6 +159,21 @@ def simulate(model: BatchModel, settings: SimulationSettings, *, progress=None) 
     return BatchResult(names=list(model.names), wheel_names=list(model.wheel_names),
                        termination=[str(t) for t in termination], summary=summaries,
                        timeseries=timeseries, units=units, terrain=model.terrain)
+
+
+RECORD_LIMIT = 4 * 2**30  # bytes of recorded channels a run may hold in memory
+
+
+def _check_recording_size(rows: int, rovers: int, wheels: int) -> None:
+    """Refuse, before the run, a recording that would not fit in memory (a big batch, every step)."""
+    size = rows * rovers * (len(ROVER_CHANNELS) + wheels * len(WHEEL_CHANNELS)) * 8
+    if size > RECORD_LIMIT:
+        from ..errors import ParameterError
+
+        raise ParameterError(
+            f"SimulationSettings.record: recording {rows} rows of {rovers} rovers would take about "
+            f"{size / 2**30:.1f} GiB (at most {RECORD_LIMIT / 2**30:.0f} GiB); set record=False for a batch, "
+            "or record_every to a larger step count", field="record")
 
 
 def _record(model: BatchModel, state: State, ch: dict, energy) -> dict:
