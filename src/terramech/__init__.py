@@ -6,7 +6,7 @@ Implements NASA's white paper "Terramechanics for LTV Modeling and Simulation"
 
 from . import formulas, sim
 from .contact import ContactState, WheelSoilContact
-from .errors import ConfigError, ParameterError, TerramechError
+from .errors import ConfigError, ParameterError, SimulationError, TerramechError
 from .formulas import slip_ratio
 from .resistance import WheelForces, WheelResistance
 from .run import run_scenario
@@ -21,6 +21,7 @@ __all__ = [
     "ContactState",
     "ParameterError",
     "RunResult",
+    "SimulationError",
     "SoilParameter",
     "TerramechError",
     "WheelForces",

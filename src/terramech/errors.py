@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-__all__ = ["TerramechError", "ParameterError", "ConfigError", "suggest", "check_range", "check_finite"]
+__all__ = ["TerramechError", "ParameterError", "ConfigError", "SimulationError", "suggest", "check_range", "check_finite"]
 
 
 class TerramechError(Exception):
@@ -28,6 +28,22 @@ class ParameterError(TerramechError, ValueError):
         super().__init__(message)
         self.field = field
         self.value = value
+
+
+class SimulationError(TerramechError, ArithmeticError):
+    """A run could not go on: its state became non-finite, or the numerics failed.
+
+    The message names the rover, the step, the simulated time and the quantity, for
+    example ``rover 'apollo15-traverse': speed became non-finite at step 412 (t = 4.12 s)``.
+    ``step``, ``time`` and ``quantity`` hold the same facts for programs.
+    """
+
+    def __init__(self, message: str, *, step: int | None = None, time: float | None = None,
+                 quantity: str | None = None):
+        super().__init__(message)
+        self.step = step
+        self.time = time
+        self.quantity = quantity
 
 
 class ConfigError(TerramechError, ValueError):
