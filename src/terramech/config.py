@@ -204,8 +204,9 @@ class SoilZoneConfig(_Section):
 
 
 def _modulus_unit(key: str, n: float) -> str:
-    """``N/m^2.2``: the unit of k_c (``n + 1``) or k_phi (``n + 2``)."""
-    return f"N/m^{n + (1.0 if key == 'k_c' else 2.0):g}"
+    """``N/m^2.2``: the unit of k_c (``n + 1``) or k_phi (``n + 2``), the exponent in full (not rounded)."""
+    power = n + (1.0 if key == "k_c" else 2.0)
+    return f"N/m^{int(power)}" if power.is_integer() else f"N/m^{power!r}"
 
 
 class TerrainConfig(_Section):
@@ -342,22 +343,46 @@ def load_scenario(name_or_path: str, overrides: list[str] = ()) -> tuple[Scenari
     """Read, override and validate a scenario; returns (config, label used in messages)."""
     path = scenario_path(name_or_path)
     label = path.name if path.parent.name == "scenarios" else str(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as error:
-        raise ConfigError([f"not valid TOML: {error}"], source=label) from None
-    except OSError as error:
-        raise ConfigError([f"cannot read: {error.strerror}"], source=label) from None
+    data = read_toml(path, label)
     data = apply_overrides(data, list(overrides), source=label)
     return validate(data, label), label
 
 
-def validate(data: dict, label: str = "config") -> ScenarioConfig:
-    """A :class:`ScenarioConfig` from a raw dict, or a ConfigError listing every problem."""
+def read_toml(path: Path, label: str | None = None) -> dict:
+    """A TOML file as a dict; UTF-8 with or without a byte-order mark, else a ConfigError naming the byte."""
+    label = str(path) if label is None else label
     try:
-        return ScenarioConfig.model_validate(data)
+        raw = Path(path).read_bytes()
+    except OSError as error:
+        raise ConfigError([f"cannot read: {error.strerror or error}"], source=label) from None
+    try:
+        text = raw.decode("utf-8-sig")  # a BOM (as some Windows editors write) is not part of the TOML
+    except UnicodeDecodeError as error:
+        before = raw[:error.start]
+        line = before.count(b"\n") + 1
+        column = error.start - (before.rfind(b"\n") + 1) + 1
+        raise ConfigError([f"not UTF-8 text: byte 0x{raw[error.start]:02x} at byte offset {error.start} "
+                           f"(line {line}, column {column}); save the file as UTF-8"], source=label) from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ConfigError([f"not valid TOML: {error}"], source=label) from None
+
+
+def validate(data: dict, label: str = "config") -> ScenarioConfig:
+    """A :class:`ScenarioConfig` from a raw dict, or a ConfigError listing every problem.
+
+    Two passes: each key on its own (types, units, ranges), then the checks that need
+    several keys at once (:func:`physical_problems`: axle spacing, step count, ...).
+    """
+    try:
+        config = ScenarioConfig.model_validate(data)
     except pydantic.ValidationError as error:
         raise ConfigError([_message(e, data) for e in error.errors()], source=label) from None
+    problems = physical_problems(config)
+    if problems:
+        raise ConfigError(problems, source=label)
+    return config
 
 
 def _model_at(loc) -> type[BaseModel] | None:
@@ -436,6 +461,137 @@ def _message(error: dict, data: dict) -> str:
         return f"[{'.'.join(keys) or 'top level'}] {message}"
     shown = error.get("input")
     return f"[{section}] {key} = {shown!r}: {message}"
+
+
+# --------------------------------------------------------------------------- checks across keys
+
+# A run advances one time step at a time; 1e8 steps take about a day at the present ~1 ms a
+# step.  More is a typo ("1 us" for "1 ms") or a limit in the wrong unit, not a plan.
+STEP_BUDGET = 10**8
+# Heavier than any wheeled vehicle: the largest mining trucks weigh about 800 t loaded.
+MASS_LIMIT = 1.0e6
+# A centre of mass 10 m up is taller than any wheeled vehicle (a 400 t mining truck is ~7 m tall).
+COM_HEIGHT_LIMIT = 10.0
+
+
+def step_count(simulation: SimulationConfig) -> float:
+    """``time_limit / time_step`` as a float (inf when it overflows; never an OverflowError)."""
+    ratio = simulation.time_limit / simulation.time_step  # floats: overflow gives inf, not an exception
+    return ratio if math.isfinite(ratio) else math.inf
+
+
+def physical_problems(config: ScenarioConfig) -> list[str]:
+    """What is impossible or implausible in a config whose keys are each valid, in TOML terms.
+
+    Axle spacing against wheel size, a driven axle, plausible mass and centre-of-mass
+    height, the time step against the time limit and the step budget, the recording's
+    size, and the soil values the library itself checks (k_phi range, values a preset lacks).
+    """
+    problems = []
+    r, sim = config.rover, config.simulation
+    if r.mass > MASS_LIMIT:
+        problems.append(f"[rover] mass = {_q(r.mass, 'kg')}: above {_q(MASS_LIMIT, 'kg')} (1000 t), heavier "
+                        "than any wheeled vehicle (the largest mining trucks weigh about 800 t loaded); "
+                        "check the unit")
+    if r.com_height > COM_HEIGHT_LIMIT:
+        problems.append(f"[rover] com_height = {_q(r.com_height, 'm')}: above {_q(COM_HEIGHT_LIMIT, 'm')}, "
+                        "higher than on any wheeled vehicle; it is the height of the centre of mass above "
+                        "the ground (the LRV's is about 0.55 m)")
+    axles = sorted(enumerate(r.axles), key=lambda item: item[1].position)
+    for (i, a), (j, b) in zip(axles, axles[1:]):
+        da, db = (a.wheel or r.wheel).diameter, (b.wheel or r.wheel).diameter
+        gap = b.position - a.position
+        if gap < 0.5 * (da + db):
+            where = "rover.wheel" if a.wheel is None and b.wheel is None else f"rover.axles.{i}/{j}.wheel"
+            problems.append(
+                f"[rover.axles] axles {i} and {j} are {_q(gap, 'm')} apart, less than their wheels' radii "
+                f"together ({_q(0.5 * (da + db), 'm')}, diameter {_q(da, 'm')} and {_q(db, 'm')} in [{where}]): "
+                "the wheels would overlap; move rover.axles.N.position apart or use smaller wheels")
+    driven = [i for i, a in enumerate(r.axles) if a.driven and (a.drive or r.drive).motor_torque > 0.0]
+    if not driven:
+        why = "every axle has driven = false" if not any(a.driven for a in r.axles) else \
+            "the driven axles' drive has motor_torque = 0 N m"
+        problems.append(f"[rover.axles] no axle drives the rover ({why}): it cannot move; set driven = true "
+                        "on an axle with a drive of motor_torque > 0")
+    steps = step_count(sim)
+    if sim.time_step > sim.time_limit:
+        problems.append(f"[simulation] time_step = {_q(sim.time_step, 's')} is longer than time_limit = "
+                        f"{_q(sim.time_limit, 's')}: the run would not take one step; lower simulation.time_step "
+                        "or raise simulation.time_limit")
+    elif steps > STEP_BUDGET:
+        count = "more than 1e308" if math.isinf(steps) else f"{steps:.3g}"
+        problems.append(f"[simulation] time_limit / time_step = {_q(sim.time_limit, 's')} / "
+                        f"{_q(sim.time_step, 's')} is {count} steps, above the budget of {STEP_BUDGET:.0e} steps "
+                        "(about a day of computing); raise simulation.time_step (e.g. \"10 ms\") or lower "
+                        "simulation.time_limit")
+    else:
+        problems += _recording_problems(config, int(math.ceil(steps - 1e-9)))
+    for i, zone in enumerate(config.terrain.soil):
+        problems += _soil_problems(f"terrain.soil.{i}", zone)
+    return problems
+
+
+def _q(value: float, unit: str) -> str:
+    return f"{value:.6g} {unit}"
+
+
+def _recording_problems(config: ScenarioConfig, steps: int) -> list[str]:
+    """The recorded timeseries must fit in memory (the same limit the simulator enforces)."""
+    try:
+        from .sim.simulation import RECORD_LIMIT, ROVER_CHANNELS, WHEEL_CHANNELS
+    except ImportError:  # the simulator checks on its own
+        return []
+    every = config.simulation.record_every
+    rows = steps // every + 1
+    wheels = sum(a.wheels for a in config.rover.axles)
+    size = rows * (len(ROVER_CHANNELS) + wheels * len(WHEEL_CHANNELS)) * 8
+    if size <= RECORD_LIMIT:
+        return []
+    needed = math.ceil(every * size / RECORD_LIMIT)
+    return [f"[simulation] record_every = {every}: recording {rows} rows would take about "
+            f"{size / 2**30:.1f} GiB of memory (at most {RECORD_LIMIT / 2**30:.0f} GiB); set "
+            f"simulation.record_every to {needed} or more, or raise simulation.time_step"]
+
+
+# Soil values a wheel on this soil needs that some presets do not give, and what needs them.
+_NEEDED_SOIL = (("unit_weight", "N/m^3", "the safe load (eq. 11) and bulldozing (eq. 17)"),
+                ("shear_modulus", "m", "the tractive force (eq. 23)"))
+
+
+def _soil_problems(section: str, zone: SoilZoneConfig) -> list[str]:
+    from .soil import SoilParameter
+
+    problems = []
+    try:
+        values = zone.soil_values()
+    except ParameterError:  # k_c / k_phi units: reported by the first pass
+        return []
+    for key, unit, use in _NEEDED_SOIL:
+        if values.get(key) is None:
+            problems.append(f"[{section}] preset {zone.preset!r} has no {key} (its source gives none), and "
+                            f"{use} {'need' if ' and ' in use else 'needs'} it; add {key} = \"VALUE {unit}\" to this zone")
+    if problems:
+        return problems
+    try:
+        SoilParameter(**values)
+    except ParameterError as error:
+        raw = getattr(zone, error.field, None) if error.field else None
+        problems.append(f"[{section}] {_api_to_toml(error, raw)}")
+    return problems
+
+
+def _api_to_toml(error: ParameterError, raw) -> str:
+    """A library ParameterError (``SoilParameter.k_phi = 1e-300 N/m^(n+2) is outside ...``) in TOML terms."""
+    import re
+
+    text = " ".join(str(error).split())
+    head, sep, rest = text.partition(" is ")
+    sentences = re.split(r"(?<=[.?!])\s+", rest if sep else text)
+    rest = " ".join(s for s in sentences if "Python API" not in s and "=..." not in s)
+    key = error.field or "value"
+    if raw is None:  # the preset's value, not the file's
+        return f"{key} (from the preset) = {error.value!r} is {rest}" if sep else rest
+    return f"{key} = {raw!r} is {rest}" if sep else rest
 
 
 # --------------------------------------------------------------------------- writing back

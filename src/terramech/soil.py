@@ -14,6 +14,14 @@ from .errors import ParameterError, check_range, suggest
 __all__ = ["SoilParameter", "SoilPreset", "soil_presets"]
 
 _OWNER = "SoilParameter"
+
+# Plausible ranges of the Bekker moduli (SI).  Measured soils (Wong 2008, Table 2.3; the
+# lunar values of the white paper) have k_c from 0 to about 1e5 N/m^(n+1) and k_phi from
+# about 6.6e4 (snow) to 5.3e6 N/m^(n+2) (LETE sand); the bounds leave a margin of about
+# 60x below the softest and 1000x above the stiffest, and catch a typo such as 1e-300.
+K_C_MAX = 1e8
+K_PHI_MIN = 1e3
+K_PHI_MAX = 1e10
 _DEGREES_HINT = "Angles are radians in the Python API; did you mean math.radians({value})?"
 
 
@@ -67,9 +75,10 @@ class SoilParameter:
     Parameters
     ----------
     k_c : float
-        Cohesive modulus of deformation, >= 0. [N/m^(n+1)]
+        Cohesive modulus of deformation, 0 <= k_c <= 1e8 (measured soils: up to about 1e5). [N/m^(n+1)]
     k_phi : float
-        Frictional modulus of deformation, > 0. [N/m^(n+2)]
+        Frictional modulus of deformation, 1e3 <= k_phi <= 1e10 (measured soils: about 6.6e4 to
+        5.3e6). [N/m^(n+2)]
     n : float
         Exponent of sinkage, 0 < n < 3 (ERRATA #8). [-]
     cohesion : float
@@ -92,10 +101,16 @@ class SoilParameter:
     def __init__(self, k_c, k_phi, n, cohesion, friction_angle, unit_weight=None, shear_modulus=None,
                  *, N_q=None, N_c=None, N_gamma=None, K_c=None, K_gamma=None, name="", source=""):
         set_ = object.__setattr__
-        set_(self, "k_c", float(check_range(_OWNER, "k_c", k_c, "N/m^(n+1)", low=0.0,
-                                            hint="Lunar soil has k_c = 1400 N/m^2 (n = 1).")))
-        set_(self, "k_phi", float(check_range(_OWNER, "k_phi", k_phi, "N/m^(n+2)", low=0.0, low_open=True,
-                                              hint="Lunar soil has k_phi = 820000 N/m^3 (n = 1).")))
+        set_(self, "k_c", float(check_range(_OWNER, "k_c", k_c, "N/m^(n+1)", low=0.0, high=K_C_MAX,
+                                            allowed="[0, 1e8] N/m^(n+1), the plausible range",
+                                            hint="Lunar soil has k_c = 1400 N/m^2 (n = 1); measured soils "
+                                                 "span 0 to about 1e5 N/m^(n+1) (Wong 2008, Table 2.3).")))
+        set_(self, "k_phi", float(check_range(_OWNER, "k_phi", k_phi, "N/m^(n+2)", low=K_PHI_MIN, high=K_PHI_MAX,
+                                              allowed="[1e3, 1e10] N/m^(n+2), the plausible range",
+                                              hint="Lunar soil has k_phi = 820000 N/m^3 (n = 1); measured soils "
+                                                   "span about 6.6e4 (snow) to 5.3e6 N/m^(n+2) (LETE sand) "
+                                                   "(Wong 2008, Table 2.3), so this is a unit or typing "
+                                                   "mistake.")))
         set_(self, "n", float(check_range(
             _OWNER, "n", n, "", low=0.0, high=3.0, low_open=True, high_open=True,
             hint="Eq. (8) holds for 0 < n < 3 only (ERRATA #8); lunar soil has n = 1.")))

@@ -113,10 +113,26 @@ def _parse(text: str, unit: str, dimensionless: bool, field: str, prefix: str) -
     try:
         return float(quantity.to(target.units).magnitude)
     except pint.errors.DimensionalityError:
+        close = _convert_close_powers(quantity, target)
+        if close is not None:
+            return close
         wanted = "a plain number" if dimensionless else f"a quantity convertible to {unit}"
         raise ParameterError(
             f"{prefix}{field} = {text!r} has the wrong unit; expected {wanted}",
             field=field, value=text) from None
+
+
+def _convert_close_powers(quantity, target) -> float | None:
+    """``quantity`` in ``target`` units when their dimensions differ only by float rounding, else None.
+
+    k_c is in N/m^(n+1): with n = 1.234567 the file says ``m^2.234567`` while ``n + 1``
+    may be 2.2345670000000002; pint compares the powers exactly and would refuse.
+    """
+    have, want = quantity.to_base_units(), target.to_base_units()
+    a, b = dict(have.dimensionality), dict(want.dimensionality)
+    if a.keys() != b.keys() or any(not math.isclose(a[k], b[k], rel_tol=1e-9, abs_tol=1e-12) for k in a):
+        return None
+    return float(have.magnitude / want.magnitude)
 
 
 def format_quantity(value: float, unit: str, digits: int = 6) -> str:

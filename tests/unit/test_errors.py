@@ -123,8 +123,8 @@ def test_negative_cohesion():
 
 
 @pytest.mark.parametrize("field, value, allowed, hint", [
-    ("k_c", -1400.0, "[0.0, inf", "1400 N/m^2"),
-    ("k_phi", 0.0, "(0.0, inf", "820000 N/m^3"),
+    ("k_c", -1400.0, "[0, 1e8]", "1400 N/m^2"),
+    ("k_phi", 0.0, "[1e3, 1e10]", "820000 N/m^3"),
     ("unit_weight", 0.0, "(0.0, inf", "density times gravity"),
     ("shear_modulus", -1.78, "(0.0, inf", "metres"),  # 1.78 cm passed as -1.78 by mistake
 ])
