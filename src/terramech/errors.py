@@ -7,7 +7,8 @@ import math
 
 import numpy as np
 
-__all__ = ["TerramechError", "ParameterError", "ConfigError", "SimulationError", "suggest", "check_range", "check_finite"]
+__all__ = ["TerramechError", "ParameterError", "ConfigError", "SimulationError", "ResultError",
+           "MissingDependencyError", "suggest", "check_range", "check_finite", "check_flag"]
 
 
 class TerramechError(Exception):
@@ -44,6 +45,22 @@ class SimulationError(TerramechError, ArithmeticError):
         self.step = step
         self.time = time
         self.quantity = quantity
+
+
+class ResultError(TerramechError, ValueError):
+    """A results directory cannot be written where asked, or what was read back is damaged.
+
+    The message names the file and what is wrong with it (``timeseries.csv: row 12 has
+    7 of 43 columns``).  ``path`` holds the file or directory.
+    """
+
+    def __init__(self, message: str, *, path=None):
+        super().__init__(message)
+        self.path = path
+
+
+class MissingDependencyError(TerramechError, ImportError):
+    """An optional dependency is not installed; the message gives the pip command."""
 
 
 class ConfigError(TerramechError, ValueError):
@@ -129,3 +146,18 @@ def check_finite(owner: str, field: str, value, unit: str):
         if np.isfinite(value).all():
             return value
     return check_range(owner, field, value, unit, allowed="finite numbers")
+
+
+def check_flag(owner: str, field: str, value, *, arrays: bool = False):
+    """``value`` as a Python bool (True/False or a numpy bool), or a TypeError naming it.
+
+    ``"no"`` or ``"false"`` are truthy strings and ``0``/``1`` are easy to mistake for
+    counts, so only real booleans are accepted.  With ``arrays=True`` a boolean ndarray
+    (one switch per element) is returned unchanged.
+    """
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if arrays and isinstance(value, np.ndarray) and value.dtype == bool:
+        return value
+    allowed = "True or False" + (" (or a boolean array)" if arrays else "")
+    raise TypeError(f"{owner}: {field} must be {allowed}, not {value!r} ({type(value).__name__})")

@@ -207,15 +207,14 @@ def test_ctrl_c_exits_130_with_one_line(monkeypatch, capsys, tmp_path):
     assert not out.exists()
 
 
-def test_unwritable_out_exits_1_with_one_line(capsys, tmp_path):
+def test_unwritable_out_exits_2_with_one_line_before_the_run(capsys, tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("not a directory", encoding="utf-8")
     out = blocker / "result"
-    assert main(["run", "--out", str(out), "--no-plots", *SHORT]) == 1
+    assert main(["run", "--out", str(out), "--no-plots", *SHORT]) == 2
     stdout, err = capsys.readouterr()
     assert stdout == ""
-    assert err.count("\n") == 1 and err.startswith(f"terramech run: error: cannot write {out}: "), err
-    assert "Traceback" not in err
+    assert err == f"terramech run: error: --out {str(out)!r}: cannot write {out}: {blocker} is a file, not a directory\n"
 
 
 def test_out_that_is_not_a_result_is_not_replaced(capsys, tmp_path):

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import json
+import signal
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
+from ..errors import ParameterError
 from ..run import DEFAULT_SCENARIO, run_scenario
 
 __all__ = ["register"]
@@ -30,6 +33,13 @@ def register(subparsers):
 def handle(args) -> int:
     from tqdm import tqdm
 
+    from ..errors import ResultError
+    from ..sim import results
+    from . import UsageError
+
+    if args.out is not None and not args.out.strip():
+        raise UsageError(f"terramech run: error: --out {args.out!r} is an empty path; give a results directory, "
+                         "e.g. --out results/run1 (or leave --out out for terramech-out/SCENARIO)")
     name = _scenario_name(args.scenario)
     out = Path(args.out) if args.out else Path("terramech-out") / name
     show = not args.quiet and sys.stderr.isatty()
@@ -43,19 +53,36 @@ def handle(args) -> int:
         bar.n = round(100 * fraction)
         bar.refresh()
 
+    results.reset_stop_requests()
+    earlier = _identity(out)
     try:
-        try:
-            outcome = run_scenario(args.scenario, args.overrides, out, progress=progress,
-                                   plots=not args.no_plots)
-        finally:
-            if bar is not None:
-                bar.close()
-    except KeyboardInterrupt:
-        print(f"terramech run: interrupted; nothing written to {out}", file=sys.stderr)
-        return 130
-    except OSError as error:  # the results directory cannot be written
+        with _stop_signals():
+            try:
+                results.check_writable(out)  # before the run, not after it
+            except ResultError as error:
+                option = f"--out {args.out!r}" if args.out else f"the default results directory {out}"
+                raise UsageError(f"terramech run: error: {option}: {error}") from None
+            try:
+                outcome = run_scenario(args.scenario, args.overrides, out, progress=progress,
+                                       plots=not args.no_plots)
+            finally:
+                if bar is not None:
+                    bar.close()
+    except KeyboardInterrupt as stop:
+        signum = getattr(stop, "signum", signal.SIGINT)
+        what = "interrupted" if signum == signal.SIGINT else f"stopped by {signal.Signals(signum).name}"
+        done = _identity(out) not in (None, earlier) and (out / "summary.json").is_file()
+        told = f"the results were complete and are in {out}" if done else f"nothing written to {out}"
+        print(f"terramech run: {what}; {told}", file=sys.stderr)
+        return 128 + int(signum)
+    except OSError as error:  # the results directory cannot be written (found only at the end)
         print(f"terramech run: error: cannot write {out}: {error.strerror or error}", file=sys.stderr)
-        return 1
+        return 2
+    except ParameterError as error:
+        if error.field != "record":
+            raise
+        raise UsageError("terramech run: error: [simulation] record_every: the recording would not fit in "
+                         "memory; set simulation.record_every to a larger step count") from None
     summary = outcome["summary"]
     if args.json:
         print(json.dumps({key: summary[key] for key in summary if key != "energy_balance"}, indent=2))
@@ -64,6 +91,45 @@ def handle(args) -> int:
     for note in outcome["notes"]:
         print(f"terramech run: {note}", file=sys.stderr)
     return 0
+
+
+class _Stopped(KeyboardInterrupt):
+    """SIGINT or SIGTERM, raised where the program is, so every clean-up runs as for Ctrl-C."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+@contextmanager
+def _stop_signals():
+    """SIGINT and SIGTERM raise :class:`_Stopped` (and are noted for the writer) while inside."""
+    from ..sim import results
+
+    def stop(signum, frame):
+        results.request_stop(signum)
+        raise _Stopped(signum)
+
+    wanted = [s for s in (signal.SIGINT, getattr(signal, "SIGTERM", None)) if s is not None]
+    try:
+        previous = {s: signal.signal(s, stop) for s in wanted}
+    except ValueError:  # not the main thread: signals cannot be handled here
+        yield
+        return
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
+def _identity(path: Path):
+    """(device, inode) of a directory, or None: a replaced result has a new one."""
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    return st.st_dev, st.st_ino
 
 
 def _scenario_name(scenario: str) -> str:
@@ -79,7 +145,7 @@ def _scenario_name(scenario: str) -> str:
 
     try:
         path = scenario_path(scenario)
-        name = str(tomllib.loads(path.read_text(encoding="utf-8"))["scenario"]["name"])
+        name = str(tomllib.loads(path.read_text(encoding="utf-8-sig"))["scenario"]["name"])
     except Exception:  # noqa: BLE001 - any unreadable file: the run reports it properly
         path = Path(scenario)
         name = path.stem if path.suffix == ".toml" else path.name
