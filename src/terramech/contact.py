@@ -4,12 +4,30 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
+import numpy as np
+
 from . import formulas as f
-from .errors import check_finite
+from .errors import check_finite, check_range
 from .soil import SoilParameter
 from .wheel import WheelParameter
 
-__all__ = ["ContactState", "WheelSoilContact", "evaluate_contact"]
+__all__ = ["ContactState", "WheelSoilContact", "evaluate_contact", "MAX_WHEEL_LOAD", "check_normal_load"]
+
+# The largest load one wheel may carry here: 1e10 N is 10 000 times that on a tyre of the
+# largest mining trucks (about 1e6 N each).  Far beyond it the Bekker power laws overflow
+# (1e300 N), and a load that large is a unit mistake, not a wheel.
+MAX_WHEEL_LOAD = 1.0e10
+
+
+def check_normal_load(owner: str, normal_load):
+    """``normal_load`` finite and at most MAX_WHEEL_LOAD (<= 0 is allowed: no contact), as float or array."""
+    normal_load = check_finite(owner, "normal_load", normal_load, "N")
+    if np.size(normal_load) and np.max(normal_load) > MAX_WHEEL_LOAD:
+        check_range(owner, "normal_load", normal_load, "N", high=MAX_WHEEL_LOAD,
+                    allowed=f"loads up to {MAX_WHEEL_LOAD:.0e} N",
+                    hint="That is 10 000 times the load on a tyre of the largest mining trucks; check the unit "
+                         "(N, not kN or kg).")
+    return normal_load
 
 
 @dataclass(slots=True)
@@ -68,7 +86,7 @@ class WheelSoilContact:
 
     def evaluate(self, normal_load) -> ContactState:
         """Contact state at ``normal_load`` [N] (scalar or array; <= 0 means no contact)."""
-        normal_load = check_finite("WheelSoilContact.evaluate", "normal_load", normal_load, "N")
+        normal_load = check_normal_load("WheelSoilContact.evaluate", normal_load)
         return self._evaluate(normal_load)
 
     def _evaluate(self, normal_load) -> ContactState:

@@ -153,11 +153,13 @@ def check_flag(owner: str, field: str, value, *, arrays: bool = False):
 
     ``"no"`` or ``"false"`` are truthy strings and ``0``/``1`` are easy to mistake for
     counts, so only real booleans are accepted.  With ``arrays=True`` a boolean ndarray
-    (one switch per element) is returned unchanged.
+    or a list of booleans (one switch per element) is returned as a boolean ndarray.
     """
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
-    if arrays and isinstance(value, np.ndarray) and value.dtype == bool:
-        return value
+    if arrays and isinstance(value, (np.ndarray, list, tuple)):
+        array = np.asarray(value)
+        if array.dtype == bool and array.size:
+            return array
     allowed = "True or False" + (" (or a boolean array)" if arrays else "")
     raise TypeError(f"{owner}: {field} must be {allowed}, not {value!r} ({type(value).__name__})")

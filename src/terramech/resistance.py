@@ -7,8 +7,9 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from . import formulas as f
-from .contact import WheelSoilContact, evaluate_contact
-from .errors import check_finite, check_range
+from .contact import WheelSoilContact, check_normal_load, evaluate_contact
+from .errors import check_finite, check_flag, check_range
+from .formulas._xp import check_shapes
 
 __all__ = ["WheelForces", "WheelResistance", "evaluate_forces"]
 
@@ -125,7 +126,7 @@ class WheelResistance:
             Every field has the broadcast shape of the inputs.
         """
         owner = "WheelResistance.evaluate"
-        normal_load = check_finite(owner, "normal_load", normal_load, "N")
+        normal_load = check_normal_load(owner, normal_load)
         if slip is None:
             if speed is None and angular_speed is None:
                 slip = 0.0
@@ -140,6 +141,10 @@ class WheelResistance:
         else:
             slip = check_range(owner, "slip", check_finite(owner, "slip", slip, ""), "", low=-1.0, high=1.0,
                                hint="Slip is a ratio in [-1, 1] (0.2 means 20 %).")
+        # "no" and "false" are truthy strings: only real booleans (or boolean arrays) are switches
+        bulldozing = check_flag(owner, "bulldozing", bulldozing, arrays=True)
+        braked = check_flag(owner, "braked", braked, arrays=True)
+        check_shapes(owner, normal_load=normal_load, slip=slip, bulldozing=bulldozing, braked=braked)
         return self._evaluate(normal_load, slip, bulldozing, braked)
 
     def _evaluate(self, normal_load, slip, bulldozing, braked) -> WheelForces:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, replace
 
+import numpy as np
+
 from .errors import ParameterError, check_range
 
 __all__ = ["WheelParameter"]
@@ -57,7 +59,10 @@ class WheelParameter:
             _OWNER, "braked_rolling_coefficient", braked, "", low=0.0, high=1.0,
             hint="c_f is the dimensionless ratio R_r / W of eq. (15), not a percentage.")))
         count = self.grouser_count
-        if isinstance(count, bool) or not float(count).is_integer() or count < 0:
+        if not isinstance(count, (int, float, np.integer, np.floating, np.bool_)):
+            raise TypeError(f"{_OWNER}.grouser_count must be a whole number (int), not {count!r} "
+                            f"({type(count).__name__})")
+        if isinstance(count, (bool, np.bool_)) or not float(count).is_integer() or count < 0:
             raise ParameterError(
                 f"{_OWNER}.grouser_count = {count!r} must be a whole number >= 0.",
                 field="grouser_count", value=count)

@@ -247,6 +247,14 @@ def evaluate(args):
         forces = resistance.evaluate(normal_load, slip=slip, bulldozing=args.bulldozing, braked=args.braked)
     except ParameterError as error:
         raise _reword(error, args) from None
+    except (OverflowError, ZeroDivisionError):  # math on extreme values: never a traceback
+        forces = None
+    bad = [name for name, value in (forces.as_dict().items() if forces else [("sinkage", math.nan)])
+           if not isinstance(value, bool) and not math.isfinite(value)]
+    if bad:
+        raise ParameterError(
+            f"--load {args.load!r} with this wheel and soil gives a non-finite {bad[0]}: the values are beyond "
+            "what the model can compute; check the units of --load and the soil options", field="--load")
     return resistance, forces
 
 
@@ -350,7 +358,7 @@ def run(args) -> int:
     if args.plot:
         _plot(resistance, forces, args)
     if args.json:
-        print(json.dumps(_as_json(forces, resistance, args), indent=2))
+        print(json.dumps(_as_json(forces, resistance, args), indent=2, allow_nan=False))
     else:
         print(format_report(forces, resistance, args))
         if args.plot:

@@ -11,11 +11,13 @@ backend needs ``np.errstate``.
 
 from __future__ import annotations
 
+import functools
+import inspect
 import math
 
 import numpy as np
 
-__all__ = ["namespace", "scalar", "vector"]
+__all__ = ["namespace", "scalar", "vector", "check_shapes", "named_broadcast"]
 
 
 class _Scalar:
@@ -141,3 +143,41 @@ def namespace(*values):
         if type(value) is not float and not isinstance(value, _SCALAR_TYPES):
             return vector
     return scalar
+
+
+def check_shapes(owner: str, **arrays) -> tuple:
+    """The broadcast shape of the named arguments, or a ParameterError naming them and their shapes."""
+    shapes = {name: np.shape(value) for name, value in arrays.items() if value is not None}
+    try:
+        return np.broadcast_shapes(*shapes.values())
+    except ValueError:
+        from ..errors import ParameterError
+
+        listed = ", ".join(f"{name} {shape}" for name, shape in shapes.items() if shape != ())
+        raise ParameterError(f"{owner}: the array arguments have shapes that do not broadcast together "
+                             f"({listed}); give arrays of one shape, or shapes numpy can broadcast "
+                             "(a scalar, or 1 in a dimension)", field=next(iter(shapes), None)) from None
+
+
+def named_broadcast(function):
+    """Turn numpy's "operands could not be broadcast together" inside ``function`` into an error naming its arguments.
+
+    Costs nothing when the shapes agree: the arguments are inspected only after a failure.
+    """
+    signature = inspect.signature(function)
+
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        try:
+            return function(*args, **kwargs)
+        except ValueError as error:
+            from ..errors import TerramechError
+
+            if isinstance(error, TerramechError) or "broadcast" not in str(error):
+                raise
+            bound = signature.bind(*args, **kwargs)
+            check_shapes(f"{function.__module__.removeprefix('terramech.')}.{function.__name__}",
+                         **bound.arguments)
+            raise
+
+    return wrapper

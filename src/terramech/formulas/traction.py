@@ -8,7 +8,11 @@ for eq. (26).
 
 from __future__ import annotations
 
-from ._xp import namespace
+import math
+
+import numpy as np
+
+from ._xp import named_broadcast, namespace
 from .bekker import contact_area
 
 __all__ = [
@@ -28,6 +32,7 @@ __all__ = [
 _SERIES_BELOW = 1e-2
 
 
+@named_broadcast
 def shear_strength(normal_stress, cohesion, friction_angle):
     """Mohr–Coulomb shear strength, eq. (3): ``tau = c + sigma tan(phi)``.
 
@@ -49,6 +54,7 @@ def shear_strength(normal_stress, cohesion, friction_angle):
     return cohesion + xp.asarray(normal_stress) * xp.tan(friction_angle)
 
 
+@named_broadcast
 def slip_ratio(speed, angular_speed, radius):
     """Longitudinal slip of a wheel, eq. (22) with the bounded skid definition.
 
@@ -72,6 +78,7 @@ def slip_ratio(speed, angular_speed, radius):
     float or ndarray
         Slip s in [-1, 1]. [-]
     """
+    _check_slip_inputs(speed, angular_speed, radius)
     xp = namespace(speed, angular_speed, radius)
     v = xp.asarray(speed)
     u = xp.asarray(angular_speed) * radius
@@ -80,6 +87,7 @@ def slip_ratio(speed, angular_speed, radius):
     return xp.where(moving, xp.clip((u - v) / xp.where(moving, scale, 1.0), -1.0, 1.0), 0.0 * scale)
 
 
+@named_broadcast
 def grousers_in_contact(grouser_count, contact_length, diameter):
     """Number of grousers in contact with the soil, eq. (27): ``N_g = N l / (pi D)``.
 
@@ -101,6 +109,7 @@ def grousers_in_contact(grouser_count, contact_length, diameter):
     return xp.asarray(grouser_count) * xp.asarray(contact_length) / (xp.pi * xp.asarray(diameter))
 
 
+@named_broadcast
 def shear_displacement_factor(slip, contact_length, shear_modulus):
     """The slip bracket of eqs. (23) and (26), odd in slip.
 
@@ -133,6 +142,7 @@ def shear_displacement_factor(slip, contact_length, shear_modulus):
     return xp.sign(s) * bracket
 
 
+@named_broadcast
 def ideal_tractive_force(contact_area, normal_load, cohesion, friction_angle):
     """Ideal soil thrust of a smooth wheel, eq. (25): ``H = A c + W tan(phi)``.
 
@@ -160,6 +170,7 @@ def ideal_tractive_force(contact_area, normal_load, cohesion, friction_angle):
     return xp.asarray(contact_area) * xp.asarray(cohesion) + load * xp.tan(friction_angle)
 
 
+@named_broadcast
 def grouser_ideal_tractive_force(
     contact_area, normal_load, width, cohesion, friction_angle, grouser_height, grousers_in_contact,
 ):
@@ -206,6 +217,7 @@ def grouser_ideal_tractive_force(
     )
 
 
+@named_broadcast
 def smooth_tractive_force(slip, normal_load, contact_length, width, cohesion, friction_angle, shear_modulus):
     """Tractive force of a smooth wheel, eq. (23).
 
@@ -239,6 +251,7 @@ def smooth_tractive_force(slip, normal_load, contact_length, width, cohesion, fr
     return ideal * shear_displacement_factor(slip, contact_length, shear_modulus)
 
 
+@named_broadcast
 def grouser_tractive_force(
     slip, normal_load, contact_length, width, cohesion, friction_angle, shear_modulus,
     grouser_height, grousers_in_contact,
@@ -278,3 +291,21 @@ def grouser_tractive_force(
     ideal = grouser_ideal_tractive_force(area, normal_load, width, cohesion, friction_angle,
                                          grouser_height, grousers_in_contact)
     return ideal * shear_displacement_factor(slip, contact_length, shear_modulus)
+
+
+def _check_slip_inputs(speed, angular_speed, radius):
+    """Finite speeds and a positive radius, of shapes that broadcast (slip_ratio is public)."""
+    from ..errors import check_finite, check_range
+    from ._xp import check_shapes
+
+    owner = "slip_ratio"
+    for name, value, unit in (("speed", speed, "m/s"), ("angular_speed", angular_speed, "rad/s")):
+        if value is None or isinstance(value, (str, bool)):
+            raise TypeError(f"{owner}: {name} must be a number or an array of numbers [{unit}], not {value!r}")
+        check_finite(owner, name, value, unit)
+    if radius is None or isinstance(radius, (str, bool)):
+        raise TypeError(f"{owner}: radius must be a number or an array of numbers [m], not {radius!r}")
+    if not (type(radius) is float and math.isfinite(radius) and radius > 0.0):  # else the common case: ok
+        check_range(owner, "radius", radius if np.ndim(radius) else float(radius), "m", low=0.0, low_open=True,
+                    hint="The radius is half the wheel diameter, in metres.")
+    check_shapes(owner, speed=speed, angular_speed=angular_speed, radius=radius)
