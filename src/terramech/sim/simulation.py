@@ -53,6 +53,12 @@ class BatchResult:
     units: dict = field(default_factory=dict)
     terrain: object = None
 
+    def __repr__(self):
+        rows = len(next(iter(self.timeseries.values()))) if self.timeseries else 0
+        ends = ", ".join(f"{n}: {t}" for n, t in list(zip(self.names, self.termination))[:3])
+        more = f", ... ({len(self.names)} rovers)" if len(self.names) > 3 else ""
+        return f"BatchResult({ends}{more}; {rows} recorded rows)"
+
 
 def simulate(model: BatchModel, settings: SimulationSettings, *, progress=None) -> BatchResult:
     """Run every rover of ``model`` to its end; ``progress(distance_fraction)`` is called now and then."""
