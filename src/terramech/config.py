@@ -497,6 +497,15 @@ def physical_problems(config: ScenarioConfig) -> list[str]:
         problems.append(f"[rover] com_height = {_q(r.com_height, 'm')}: above {_q(COM_HEIGHT_LIMIT, 'm')}, "
                         "higher than on any wheeled vehicle; it is the height of the centre of mass above "
                         "the ground (the LRV's is about 0.55 m)")
+    problems += _wheel_problems("rover.wheel", r.wheel)
+    for i, a in enumerate(r.axles):
+        if a.wheel is not None:
+            problems += _wheel_problems(f"rover.axles.{i}.wheel", a.wheel)
+    positions = [a.position for a in r.axles]
+    if not min(positions) <= r.com_position <= max(positions):
+        problems.append(f"[rover] com_position = {_q(r.com_position, 'm')} is outside the wheelbase "
+                        f"({_q(min(positions), 'm')} to {_q(max(positions), 'm')}, from rover.axles position): "
+                        "the rover would tip over; both are measured from the rear axle, positive forward")
     axles = sorted(enumerate(r.axles), key=lambda item: item[1].position)
     for (i, a), (j, b) in zip(axles, axles[1:]):
         da, db = (a.wheel or r.wheel).diameter, (b.wheel or r.wheel).diameter
@@ -529,6 +538,16 @@ def physical_problems(config: ScenarioConfig) -> list[str]:
     for i, zone in enumerate(config.terrain.soil):
         problems += _soil_problems(f"terrain.soil.{i}", zone)
     return problems
+
+
+def _wheel_problems(section: str, w: WheelConfig) -> list[str]:
+    if w.grouser_height > 0.0 and w.grouser_count == 0:
+        return [f"[{section}] grouser_height = {_q(w.grouser_height, 'm')} needs grouser_count > 0 (the number "
+                "of grousers on the wheel); for a smooth wheel set grouser_height = \"0 m\""]
+    if w.grouser_height >= 0.5 * w.diameter:
+        return [f"[{section}] grouser_height = {_q(w.grouser_height, 'm')} must be below half the diameter "
+                f"({_q(0.5 * w.diameter, 'm')})"]
+    return []
 
 
 def _q(value: float, unit: str) -> str:

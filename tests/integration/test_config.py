@@ -214,7 +214,7 @@ def test_domain_error_of_the_built_model_is_reported_once(capsys, tmp_path):
     # both axles use [rover.wheel]: the same mistake must not be listed twice
     path = broken(tmp_path, [('grouser_height = "0 m"', 'grouser_height = "2 cm"')])
     (line,) = file_errors(capsys, tmp_path, path)
-    assert "[rover.wheel] WheelParameter.grouser_height = 0.02 m is given but grouser_count = 0" in line
+    assert "[rover.wheel] grouser_height = 0.02 m needs grouser_count > 0" in line
 
 
 # ----------------------------------------------------------------------------- the command line
