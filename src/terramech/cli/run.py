@@ -93,22 +93,13 @@ def handle(args) -> int:
     return 0
 
 
-class _Stopped(KeyboardInterrupt):
-    """SIGINT or SIGTERM, raised where the program is, so every clean-up runs as for Ctrl-C."""
-
-    def __init__(self, signum: int):
-        super().__init__(signum)
-        self.signum = signum
-
-
 @contextmanager
 def _stop_signals():
-    """SIGINT and SIGTERM raise :class:`_Stopped` (and are noted for the writer) while inside."""
+    """SIGINT and SIGTERM raise :class:`~terramech.sim.results.Stopped` while inside (held during renames)."""
     from ..sim import results
 
     def stop(signum, frame):
         results.request_stop(signum)
-        raise _Stopped(signum)
 
     wanted = [s for s in (signal.SIGINT, getattr(signal, "SIGTERM", None)) if s is not None]
     try:

@@ -181,39 +181,64 @@ def write_run(out: Path, summary: dict, result, config_toml: str, *, index: int 
 
 _STOP_SIGNALS = tuple(s for s in (getattr(signal, "SIGINT", None), getattr(signal, "SIGTERM", None)) if s)
 _stop_requests: list[int] = []
+_held = [0]                      # depth of _signals_held
+_deferred: list[int] = []        # stop signals that arrived while held
+
+
+class Stopped(KeyboardInterrupt):
+    """A stop signal (SIGINT or SIGTERM) as an exception, raised where the program is."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
 
 
 def request_stop(signum: int) -> None:
-    """Note that a stop signal arrived (called by the command line's signal handler).
+    """Handle a stop signal: called by the command line's signal handler, in the main thread.
 
-    ``write_run`` will not rename a result into place after one, even if the exception
-    the handler raised was swallowed by a library on the way.
+    Raises :class:`Stopped` at once, or, inside the few renames and clean-ups that must not
+    be cut in half, when they are done.  ``write_run`` never renames a result into place
+    after a stop signal, even if a library on the way swallowed the exception.
     """
     _stop_requests.append(signum)
+    if _held[0]:
+        _deferred.append(signum)
+        return
+    raise Stopped(signum)
 
 
 def reset_stop_requests() -> None:
     """Forget earlier stop signals (a new run starts)."""
     _stop_requests.clear()
+    _deferred.clear()
 
 
 def _raise_if_stopped() -> None:
     if _stop_requests:
-        raise KeyboardInterrupt(f"signal {_stop_requests[0]} received while writing")
+        raise Stopped(_stop_requests[0])
 
 
 @contextmanager
 def _signals_held():
-    """Hold SIGINT and SIGTERM back (delivered on exit) around a few renames or a clean-up."""
+    """Hold SIGINT and SIGTERM back around a few renames or a clean-up; a held one is raised on exit.
+
+    Two layers: the command line's handler defers while held (a process-directed signal may
+    be taken by any thread, so masking the main thread alone is not enough), and the mask
+    holds the default handler's KeyboardInterrupt for callers that installed none.
+    """
     mask = getattr(signal, "pthread_sigmask", None)
-    if mask is None or not _STOP_SIGNALS:
-        yield
-        return
-    previous = mask(signal.SIG_BLOCK, _STOP_SIGNALS)
+    previous = mask(signal.SIG_BLOCK, _STOP_SIGNALS) if mask is not None and _STOP_SIGNALS else None
+    _held[0] += 1
     try:
         yield
     finally:
-        mask(signal.SIG_SETMASK, previous)
+        _held[0] -= 1
+        if previous is not None:
+            mask(signal.SIG_SETMASK, previous)  # a signal pending in this thread is handled here
+        if not _held[0] and _deferred:
+            signum = _deferred[0]
+            _deferred.clear()
+            raise Stopped(signum)
 
 
 @contextmanager
