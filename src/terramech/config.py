@@ -516,12 +516,11 @@ def physical_problems(config: ScenarioConfig) -> list[str]:
                 f"[rover.axles] axles {i} and {j} are {_q(gap, 'm')} apart, less than their wheels' radii "
                 f"together ({_q(0.5 * (da + db), 'm')}, diameter {_q(da, 'm')} and {_q(db, 'm')} in [{where}]): "
                 "the wheels would overlap; move rover.axles.N.position apart or use smaller wheels")
-    driven = [i for i, a in enumerate(r.axles) if a.driven and (a.drive or r.drive).motor_torque > 0.0]
-    if not driven:
-        why = "every axle has driven = false" if not any(a.driven for a in r.axles) else \
-            "the driven axles' drive has motor_torque = 0 N m"
-        problems.append(f"[rover.axles] no axle drives the rover ({why}): it cannot move; set driven = true "
-                        "on an axle with a drive of motor_torque > 0")
+    if not any(a.driven for a in r.axles):
+        problems.append("[rover.axles] no axle is driven (every axle has driven = false): the rover cannot move "
+                        "and the run would last its whole time limit; set driven = true on an axle (to study a "
+                        "rover coasting without drive torque, keep it driven and set rover.drive.motor_torque = "
+                        "\"0 N m\")")
     steps = step_count(sim)
     if sim.time_step > sim.time_limit:
         problems.append(f"[simulation] time_step = {_q(sim.time_step, 's')} is longer than time_limit = "

@@ -141,8 +141,7 @@ SET_CASES = {
     "CoM 100 m high": (['rover.com_height="100 m"'], "[rover] com_height = 100 m: above 10 m"),
     "CoM ahead of the front axle": (['rover.com_position="5 m"'], "[rover] com_position = 5 m is outside the wheelbase"),
     "no driven axle": (["rover.axles.0.driven=false", "rover.axles.1.driven=false"],
-                       "[rover.axles] no axle drives the rover (every axle has driven = false)"),
-    "no motor torque": (['rover.drive.motor_torque="0 N m"'], "motor_torque = 0 N m"),
+                       "[rover.axles] no axle is driven (every axle has driven = false)"),
     # 9000 s / 0.1 ms = 9e7 steps (within the budget), every one recorded: 9e7 + 1 rows x 43 channels x 8 B
     # = 3.1e10 B = 28.8 GiB, above the 4 GiB limit
     "recording too big": (['simulation.time_step="0.1 ms"', 'simulation.time_limit="9000 s"',

@@ -154,9 +154,11 @@ def check_shapes(owner: str, **arrays) -> tuple:
         from ..errors import ParameterError
 
         listed = ", ".join(f"{name} {shape}" for name, shape in shapes.items() if shape != ())
-        raise ParameterError(f"{owner}: the array arguments have shapes that do not broadcast together "
-                             f"({listed}); give arrays of one shape, or shapes numpy can broadcast "
-                             "(a scalar, or 1 in a dimension)", field=next(iter(shapes), None)) from None
+        error = ParameterError(f"{owner}: the array arguments have shapes that do not broadcast together "
+                               f"({listed}); give arrays of one shape, or shapes numpy can broadcast "
+                               "(a scalar, or 1 in a dimension)", field=next(iter(shapes), None))
+        error.broadcast = True
+        raise error from None
 
 
 def named_broadcast(function):
@@ -171,9 +173,8 @@ def named_broadcast(function):
         try:
             return function(*args, **kwargs)
         except ValueError as error:
-            from ..errors import TerramechError
-
-            if isinstance(error, TerramechError) or "broadcast" not in str(error):
+            # numpy's own error, or an inner formula's naming *its* arguments: name the caller's
+            if not (getattr(error, "broadcast", False) or "could not be broadcast" in str(error)):
                 raise
             bound = signature.bind(*args, **kwargs)
             check_shapes(f"{function.__module__.removeprefix('terramech.')}.{function.__name__}",
