@@ -587,7 +587,8 @@ def _soil_problems(section: str, zone: SoilZoneConfig) -> list[str]:
     for key, unit, use in _NEEDED_SOIL:
         if values.get(key) is None:
             problems.append(f"[{section}] preset {zone.preset!r} has no {key} (its source gives none), and "
-                            f"{use} {'need' if ' and ' in use else 'needs'} it; add {key} = \"VALUE {unit}\" to this zone")
+                            f"{use} {'need' if ' and ' in use else 'needs'} it; "
+                            f"add {key} = \"VALUE {unit}\" to this zone")
     if problems:
         return problems
     try:

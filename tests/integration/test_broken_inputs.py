@@ -139,7 +139,8 @@ SET_CASES = {
     "axles 1 nm apart": (['rover.axles.0.position="1.143 m"', 'rover.axles.1.position="1143.000001 mm"'],
                          "apart, less than their wheels' radii together (0.818 m"),
     "CoM 100 m high": (['rover.com_height="100 m"'], "[rover] com_height = 100 m: above 10 m"),
-    "CoM ahead of the front axle": (['rover.com_position="5 m"'], "[rover] com_position = 5 m is outside the wheelbase"),
+    "CoM ahead of the front axle": (['rover.com_position="5 m"'],
+                                    "[rover] com_position = 5 m is outside the wheelbase"),
     "no driven axle": (["rover.axles.0.driven=false", "rover.axles.1.driven=false"],
                        "[rover.axles] no axle is driven (every axle has driven = false)"),
     # 9000 s / 0.1 ms = 9e7 steps (within the budget), every one recorded: 9e7 + 1 rows x 43 channels x 8 B

@@ -214,7 +214,8 @@ def test_unwritable_out_exits_2_with_one_line_before_the_run(capsys, tmp_path):
     assert main(["run", "--out", str(out), "--no-plots", *SHORT]) == 2
     stdout, err = capsys.readouterr()
     assert stdout == ""
-    assert err == f"terramech run: error: --out {str(out)!r}: cannot write {out}: {blocker} is a file, not a directory\n"
+    assert err == (f"terramech run: error: --out {str(out)!r}: cannot write {out}: "
+                   f"{blocker} is a file, not a directory\n")
 
 
 def test_out_that_is_not_a_result_is_not_replaced(capsys, tmp_path):

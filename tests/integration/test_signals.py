@@ -178,10 +178,10 @@ def test_ctrl_c_from_outside_during_formatting_is_not_swallowed(tmp_path):
 
 
 def test_formatted_csv_is_what_percent_g_gives():
-    # the Python loop that replaced np.char.mod must write the same text: "%.10g" of each value
+    # the Python loop that replaced np.char.mod("%.10g", ...) must write the same text
     result = synthetic_result(3, wheels=2)
     text = results.timeseries_csv(result)
     header, first, *_ = text.splitlines()
     assert header.startswith("time [s],position [m],elevation [m],speed [m/s]")
-    assert first.split(",")[3] == "%.10g" % result.timeseries["speed"][0, 0]
+    assert first.split(",")[3] == "%.10g" % result.timeseries["speed"][0, 0]  # noqa: UP031 - the CSV's printf format
     assert first.split(",")[-1] == "roll"  # regime code 0

@@ -3,7 +3,8 @@
 Each subcommand lives in its own module of this package and exposes
 ``register(subparsers)``, which adds its parser and sets ``handler``.  A mistake of
 the user's (bad option value, bad config) exits with status 2 and one line on
-stderr; Ctrl-C exits with 130; no traceback is shown for either.
+stderr; Ctrl-C (SIGINT) exits with 130 and SIGTERM with 143 (``terramech run`` cleans up
+first); no traceback is shown for any of them.
 """
 
 from __future__ import annotations

@@ -102,6 +102,8 @@ def _stop_signals():
         results.request_stop(signum)
 
     wanted = [s for s in (signal.SIGINT, getattr(signal, "SIGTERM", None)) if s is not None]
+    # a signal ignored by whoever started us stays ignored (a shell's background job ignores SIGINT)
+    wanted = [s for s in wanted if signal.getsignal(s) is not signal.SIG_IGN]
     try:
         previous = {s: signal.signal(s, stop) for s in wanted}
     except ValueError:  # not the main thread: signals cannot be handled here

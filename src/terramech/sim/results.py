@@ -101,11 +101,11 @@ def timeseries_csv(result, index: int = 0) -> str:
         return ""
     cols = _columns(result, index)
     header = [f"{name} [{unit}]" for name, unit, _ in cols]
-    # Formatted in Python, a column at a time: np.char.mod would be no faster (it calls the
-    # same formatting per element) and swallows a KeyboardInterrupt raised inside it, so
-    # Ctrl-C while formatting would be lost and the result written as if complete.
-    text_cols = [[str(x) for x in v.tolist()] if v.dtype == object else ["%.10g" % x for x in v.astype(float).tolist()]
-                 for _, _, v in cols]
+    # Formatted in Python, a column at a time, so that Ctrl-C stops it at once: np.char.mod
+    # (no faster: it calls the same formatting per element) lets the KeyboardInterrupt
+    # through only after formatting every value, 1.6 s late for 3e6 values.
+    text_cols = [[str(x) for x in v.tolist()] if v.dtype == object
+                 else [format(x, ".10g") for x in v.astype(float).tolist()] for _, _, v in cols]
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(header)
