@@ -540,6 +540,12 @@ def physical_problems(config: ScenarioConfig) -> list[str]:
 
 
 def _wheel_problems(section: str, w: WheelConfig) -> list[str]:
+    from .wheel import WheelParameter
+
+    try:
+        WheelParameter(diameter=w.diameter, width=w.width)
+    except ParameterError as error:
+        return [f"[{section}] {_api_to_toml(error, _q(error.value, 'm'))}"]
     if w.grouser_height > 0.0 and w.grouser_count == 0:
         return [f"[{section}] grouser_height = {_q(w.grouser_height, 'm')} needs grouser_count > 0 (the number "
                 "of grousers on the wheel); for a smooth wheel set grouser_height = \"0 m\""]

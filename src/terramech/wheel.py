@@ -13,6 +13,11 @@ __all__ = ["WheelParameter"]
 
 _OWNER = "WheelParameter"
 
+# Plausible wheel sizes [m]: a 1 cm wheel is smaller than any rover's (Sojourner's were 13 cm),
+# 20 m is five times the largest tyres (mining trucks, about 4 m); outside them a value is a
+# unit slip ("5 mm" for "5 m") or a typo, and the power laws of eq. (8) overflow.
+_PLAUSIBLE = {"diameter": (0.01, 20.0), "width": (0.001, 10.0)}
+
 
 @dataclass(frozen=True, slots=True)
 class WheelParameter:
@@ -21,9 +26,9 @@ class WheelParameter:
     Parameters
     ----------
     diameter : float
-        Wheel diameter D, > 0. [m]
+        Wheel diameter D, 0.01 to 20 (the plausible range). [m]
     width : float
-        Wheel width b, > 0. [m]
+        Wheel width b, 0.001 to 10 (the plausible range). [m]
     rolling_coefficient : float
         Coefficient of rolling friction c_f with the brakes released, eq. (15), >= 0. [-]
     braked_rolling_coefficient : float, optional
@@ -49,6 +54,11 @@ class WheelParameter:
         set_(self, "width", float(check_range(
             _OWNER, "width", self.width, "m", low=0.0, low_open=True,
             hint="Sizes are metres in the Python API (the Apollo LRV wheel: 0.23 m).")))
+        for name, (low, high) in _PLAUSIBLE.items():  # after the positivity checks, which give their own hints
+            check_range(_OWNER, name, getattr(self, name), "m", low=low, high=high,
+                        allowed=f"[{low:g}, {high:g}] m, the plausible range",
+                        hint="Wheels of rovers and vehicles are from a few centimetres (planetary micro-rovers) "
+                             "to about 4 m (mining trucks); check the unit.")
         set_(self, "rolling_coefficient", float(check_range(
             _OWNER, "rolling_coefficient", self.rolling_coefficient, "", low=0.0, high=1.0,
             hint="c_f is the dimensionless ratio R_r / W of eq. (15), not a percentage.")))

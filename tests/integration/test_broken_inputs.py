@@ -136,6 +136,8 @@ SET_CASES = {
     "5 m wheel on a 2.29 m wheelbase": (['rover.wheel.diameter="5 m"'],
                                         "[rover.axles] axles 0 and 1 are 2.29 m apart"),
     # both axles under the centre of mass (1.143 m), 1 nm apart
+    "wheel 1e300 m wide": (['rover.wheel.width="1e300 m"'],
+                           "[rover.wheel] width = '1e+300 m' is outside [0.001, 10] m"),
     "axles 1 nm apart": (['rover.axles.0.position="1.143 m"', 'rover.axles.1.position="1143.000001 mm"'],
                          "apart, less than their wheels' radii together (0.818 m"),
     "CoM 100 m high": (['rover.com_height="100 m"'], "[rover] com_height = 100 m: above 10 m"),
@@ -218,6 +220,8 @@ WHEEL_CASES = {
     "load 1e308 N as JSON (printed Infinity)": (["--load", "1e308 N", "--json"], "--load '1e308 N'"),
     "load 1e400 N (not finite)": (["--load", "1e400 N"], "--load"),
     "k_phi 1e-300": (["--k-phi", "1e-300 N/m^3"], "--k-phi '1e-300 N/m^3'"),
+    "diameter 1e300 m": (["--diameter", "1e300 m"], "--diameter '1e300 m'"),
+    "width 1e-300 m": (["--width", "1e-300 m"], "--width '1e-300 m'"),
 }
 
 
