@@ -474,6 +474,30 @@ MASS_LIMIT = 1.0e6
 COM_HEIGHT_LIMIT = 10.0
 
 
+# Plausible ranges of values the simulation multiplies together: outside them a value is a
+# unit slip or a typo, and the chassis balance or the drive overflows (NaN within a step).
+# (key, unit, low, high, why)
+_PLAUSIBLE = {
+    "gravity": ("m/s^2", 1e-5, 30.0, "from small asteroids (about 1e-4 m/s^2) to Jupiter's 24.8 m/s^2"),
+    "motor_torque": ("N m", 0.0, 1e6, "stall torques of traction motors are below about 1e5 N m"),
+    "gear_ratio": ("", 0.0, 1e5, "multi-stage gearboxes reach about 1e4:1"),
+    "max_motor_speed": ("rad/s", 0.0, 1e5, "about 1e6 rpm; the fastest motors run at about 1e4 rad/s"),
+    "torque": ("N m", 0.0, 1e7, "brake torques of the largest vehicles are about 1e6 N m"),
+    "inertia": ("kg m^2", 1e-7, 1e6, "a micro-rover wheel has about 1e-5 kg m^2, a mining-truck wheel 1e5"),
+    "suspension_stiffness": ("N/m", 1.0, 1e10, "vehicle suspensions are 1e4 to 1e7 N/m"),
+}
+
+
+def _plausible(section: str, model: BaseModel) -> list[str]:
+    problems = []
+    for key, (unit, low, high, why) in _PLAUSIBLE.items():
+        value = getattr(model, key, None)
+        if value is not None and not low <= value <= high:
+            problems.append(f"[{section}] {key} = {_q(value, unit).strip()} is outside the plausible range "
+                            f"{low:g} to {high:g} {unit}".rstrip() + f" ({why}); check the unit")
+    return problems
+
+
 def step_count(simulation: SimulationConfig) -> float:
     """``time_limit / time_step`` as a float (inf when it overflows; never an OverflowError)."""
     ratio = simulation.time_limit / simulation.time_step  # floats: overflow gives inf, not an exception
@@ -497,6 +521,13 @@ def physical_problems(config: ScenarioConfig) -> list[str]:
         problems.append(f"[rover] com_height = {_q(r.com_height, 'm')}: above {_q(COM_HEIGHT_LIMIT, 'm')}, "
                         "higher than on any wheeled vehicle; it is the height of the centre of mass above "
                         "the ground (the LRV's is about 0.55 m)")
+    problems += _plausible("rover", r) + _plausible("rover.wheel", r.wheel) + _plausible("rover.drive", r.drive)
+    problems += _plausible("rover.brake", r.brake)
+    for i, a in enumerate(r.axles):
+        problems += _plausible(f"rover.axles.{i}", a)
+        for part in ("wheel", "drive", "brake"):
+            if getattr(a, part) is not None:
+                problems += _plausible(f"rover.axles.{i}.{part}", getattr(a, part))
     problems += _wheel_problems("rover.wheel", r.wheel)
     for i, a in enumerate(r.axles):
         if a.wheel is not None:
@@ -601,6 +632,9 @@ def _soil_problems(section: str, zone: SoilZoneConfig) -> list[str]:
         SoilParameter(**values)
     except ParameterError as error:
         raw = getattr(zone, error.field, None) if error.field else None
+        field = SoilZoneConfig.model_fields.get(error.field or "")
+        if isinstance(raw, float) and field is not None:  # held in SI: shown with its unit
+            raw = _q(raw, (_unit_of(field) or "").replace("*", " ")).strip()
         problems.append(f"[{section}] {_api_to_toml(error, raw)}")
     return problems
 

@@ -22,6 +22,12 @@ _OWNER = "SoilParameter"
 K_C_MAX = 1e8
 K_PHI_MIN = 1e3
 K_PHI_MAX = 1e10
+# (low, high, unit, why) of other soil values, with the same margin over measured soils
+_PLAUSIBLE = {
+    "cohesion": (0.0, 1e7, "Pa", "Soils have up to about 7e4 Pa (heavy clay, Wong 2008 Table 2.3); check the unit."),
+    "unit_weight": (1.0, 1e5, "N/m^3", "Soils weigh about 2.7e4 N/m^3 on Earth (2470 N/m^3 lunar); check the unit."),
+    "shear_modulus": (1e-5, 1.0, "m", "K is about 0.01 to 0.05 m for measured soils; check the unit."),
+}
 _DEGREES_HINT = "Angles are radians in the Python API; did you mean math.radians({value})?"
 
 
@@ -126,6 +132,10 @@ class SoilParameter:
         set_(self, "shear_modulus", None if shear_modulus is None else float(check_range(
             _OWNER, "shear_modulus", shear_modulus, "m", low=0.0, low_open=True,
             hint="K is a length in metres (lunar soil: about 0.018 m).")))
+        for key, (low, high, unit, why) in _PLAUSIBLE.items():  # after the checks above, with their own hints
+            if getattr(self, key) is not None:
+                check_range(_OWNER, key, getattr(self, key), unit, low=low, high=high,
+                            allowed=f"[{low:g}, {high:g}] {unit}, the plausible range", hint=why)
         overrides = {"N_q": N_q, "N_c": N_c, "N_gamma": N_gamma, "K_c": K_c, "K_gamma": K_gamma}
         for key, value in overrides.items():
             if value is not None:
