@@ -267,8 +267,13 @@ def check_replaceable(out: Path):
     if not out.exists() and not out.is_symlink():
         return
     if out.is_symlink() or not out.is_dir():
+        if not out.exists() and not out.is_symlink():  # moved away meanwhile by another writer
+            return
         raise TerramechError(f"{out} exists and is not a plain directory; choose another results directory")
-    foreign = sorted(p.name for p in out.iterdir() if p.name not in RESULT_FILES)
+    try:
+        foreign = sorted(p.name for p in out.iterdir() if p.name not in RESULT_FILES)
+    except FileNotFoundError:  # another writer is swapping its result in: that one is a result
+        return
     if foreign:
         raise TerramechError(f"{out} exists and is not a terramech result (it holds {', '.join(foreign[:3])}"
                              f"{', ...' if len(foreign) > 3 else ''}); choose another results directory")
