@@ -258,7 +258,8 @@ class SimulationConfig(_Section):
     stuck_speed: Q("m/s", gt=0) = 0.01
     record_every: Annotated[Count, Field(ge=1)] = 1
     slip_speed_floor: Q("m/s", gt=0) = 0.01
-    newton_iterations: Annotated[Count, Field(ge=1, le=50)] = 2
+    newton_tolerance: Q("m/s", gt=0, le=1e-3) = 1e-9
+    newton_max_iterations: Annotated[Count, Field(ge=1, le=1000)] = 30
 
 
 class ScenarioConfig(_Section):
@@ -596,12 +597,33 @@ def build(config: ScenarioConfig, label: str = "config"):
 
 
 def batch_model(configs, label: str = "config"):
-    """One BatchModel for several validated configs sharing terrain, speed profile and axle layout."""
+    """One BatchModel for several validated configs that differ only in rover and controller.
+
+    The configs must share terrain, speed profile and stops, simulation settings and axle
+    layout, since a BatchModel holds one of each: anything else is refused (a ConfigError
+    naming the section that differs), never merged.  For runs that differ in anything,
+    use :func:`terramech.run_batch`.
+    """
     from .sim import BatchModel
 
+    configs = list(configs)
+    first = configs[0]
+    shared = {"terrain": first.terrain, "simulation": first.simulation,
+              "controller speed profile and stops": (first.controller.target_speed, first.controller.speed_profile,
+                                                     first.controller.stops)}
+    for i, c in enumerate(configs[1:], start=1):
+        other = {"terrain": c.terrain, "simulation": c.simulation,
+                 "controller speed profile and stops": (c.controller.target_speed, c.controller.speed_profile,
+                                                        c.controller.stops)}
+        differ = [name for name in shared if shared[name] != other[name]]
+        if differ:
+            raise ConfigError([f"config {i} ({c.scenario.name}) differs from config 0 in its {', '.join(differ)}; "
+                               "one batch model holds one of each: run such studies with terramech.run_batch"],
+                              source=label)
     built = [build(c, label) for c in configs]
-    first = configs[0].simulation
+    sim = first.simulation
     return BatchModel.from_rovers(
         [b[0] for b in built], [b[1] for b in built], built[0][2], built[0][3],
-        slip_speed_floor=first.slip_speed_floor, moving_speed=first.stuck_speed,
-        newton_iterations=first.newton_iterations, names=[c.scenario.name for c in configs]), built[0][4]
+        slip_speed_floor=sim.slip_speed_floor, moving_speed=sim.stuck_speed,
+        newton_tolerance=sim.newton_tolerance, newton_max_iterations=sim.newton_max_iterations,
+        names=[c.scenario.name for c in configs]), built[0][4]

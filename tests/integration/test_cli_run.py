@@ -234,7 +234,10 @@ def test_progress_bar_on_a_terminal_only_after_the_config_is_valid(monkeypatch, 
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
     assert main(["run", "--out", str(tmp_path / "tty"), "--no-plots", *SHORT]) == 0
     _, err = capsys.readouterr()
-    assert "terramech run apollo15-traverse: 100%|" in err
+    # 5 s of a standing start drive a few metres of the 997.7 m path: the bar ends there (0 %), not at
+    # 100 %, and says why the run stopped
+    assert "terramech run apollo15-traverse:   0%|" in err and "100%" not in err
+    assert "time_limit at " in err
     # a config error on a terminal: the error line alone, not glued to the end of a bar
     assert main(["run", "--out", str(tmp_path / "bad"), "--set", "rover.mass=1"]) == 2
     _, err = capsys.readouterr()

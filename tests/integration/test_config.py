@@ -326,7 +326,8 @@ def test_resolved_toml_is_si_with_units_and_fills_defaults():
     assert resolved["rover"]["wheel"]["diameter"] == "0.818 m"                     # written "81.8 cm"
     assert resolved["rover"]["drive"]["max_motor_speed"] == f"{10000 * 2 * math.pi / 60!r} rad/s"  # "10000 rpm"
     assert resolved["rover"]["axles"][0]["suspension_stiffness"] == "100000.0 N/m"  # default
-    assert resolved["simulation"]["newton_iterations"] == 2                         # default
+    assert resolved["simulation"]["newton_max_iterations"] == 30                    # default
+    assert resolved["simulation"]["newton_tolerance"] == "1e-09 m/s"                # default
     assert resolved["simulation"]["time_limit"] == "1800.0 s"                       # "30 min"
 
 

@@ -248,16 +248,14 @@ def test_a_strong_drive_at_the_largest_step_is_stable():
     assert abs(coarse["energy_balance"]["residual_fraction"]) < 1e-2
 
 
-def test_more_newton_iterations_converge_instead_of_cycling():
+def test_slow_heavy_rover_converges_without_cycling():
     # slow (0.35 m/s), heavy rover: thrust is concave for s > 0 and convex for s < 0, and a Newton step
-    # across s = 0 cycled; restarted at s = 0 it converges, so more iterations may only get closer
+    # across s = 0 cycled; restarted at s = 0 it converges: no step reaches the iteration cap
     slow = [flat("60 m"), 'rover.mass="2532 kg"', 'controller.kp="1650 N m s/m"', 'controller.ki="6 N m/m"',
             'controller.target_speed="0.35 m/s"', 'rover.drive.motor_torque="9.3 N m"', 'rover.brake.torque="409 N m"',
             'simulation.time_limit="20 s"', 'simulation.time_step="20 ms"']
-    two = run(slow)[1]
-    ten = run(slow + ["simulation.newton_iterations=10"])[1]
-    for s in (two, ten):
-        e = s["energy_balance"]
-        throughput = sum(abs(v) for k, v in e.items() if k not in ("residual", "residual_fraction", "battery"))
-        assert abs(e["residual"]) < 1e-2 * throughput   # the 1 %, of all energy moved
-    assert ten["distance"] == pytest.approx(two["distance"], rel=1e-2)
+    s = run(slow)[1]
+    assert s["newton_capped_steps"] == 0
+    e = s["energy_balance"]
+    throughput = sum(abs(v) for k, v in e.items() if k not in ("residual", "residual_fraction", "battery"))
+    assert abs(e["residual"]) < 1e-2 * throughput   # 1 % of all energy moved: the rectangle rule's error

@@ -58,16 +58,20 @@ def test_a_wheel_that_would_pull_lifts_off_instead():
     assert_allclose(got, [1000.0, 0.0], atol=1e-9)  # all load on the rear axle
 
 
-@pytest.mark.parametrize("motor, traction, net, resistance, moving, expected", [
-    (10.0, 20.0, 15.0, 5.0, False, "roll"),    # T_motor < T_traction, T_net > T_res
-    (10.0, 20.0, 3.0, 5.0, False, "stall"),    # T_motor < T_traction, T_net < T_res
-    (30.0, 20.0, 15.0, 5.0, False, "slip"),    # T_motor > T_traction, T_net > T_res
-    (30.0, 20.0, 3.0, 5.0, False, "spin"),     # T_motor > T_traction, T_net < T_res
-    (10.0, 20.0, 5.0, 5.0, True, "roll"),      # steady motion, T_net = T_res: moving decides
-    (30.0, 20.0, 5.0, 5.0, True, "slip"),
+@pytest.mark.parametrize("motor, traction, brake, propelling, expected", [
+    (10.0, 20.0, 0.0, True, "roll"),       # T_motor < T_traction, the rover propelled
+    (10.0, 20.0, 0.0, False, "stall"),     # T_motor < T_traction, the rover not propelled
+    (30.0, 20.0, 0.0, True, "slip"),       # T_motor > T_traction, propelled
+    (30.0, 20.0, 0.0, False, "spin"),      # T_motor > T_traction, not propelled: stuck
+    (19.99, 20.0, 0.0, False, "spin"),     # within 0.1 % of T_traction: a steady spin's motor sits on it
+    (19.97, 20.0, 0.0, False, "stall"),    # 0.15 % below: the soil is not overpowered
+    (0.0, 20.0, 0.0, True, "stall"),       # coasting (no drive torque) does not propel
+    (0.0, 0.0, 0.0, False, "stall"),       # lifted, undriven wheel: nothing applied
+    (5.0, 20.0, 8.0, True, "stall"),       # braking more than driving does not propel
+    (5.0, 0.0, 0.0, True, "slip"),         # a lifted wheel (T_traction = 0) under drive torque
 ])
-def test_four_regimes_follow_the_papers_inequalities(motor, traction, net, resistance, moving, expected):
-    assert REGIMES[int(classify(motor, traction, net, resistance, moving))] == expected
+def test_four_regimes_follow_the_papers_inequalities(motor, traction, brake, propelling, expected):
+    assert REGIMES[int(classify(motor, traction, brake, propelling))] == expected
 
 
 def test_regularised_slip_is_the_library_slip_above_the_floor():

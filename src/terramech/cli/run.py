@@ -39,16 +39,20 @@ def handle(args) -> int:
         nonlocal bar
         if bar is None:  # first called once the config is valid: an error never follows a bar
             bar = tqdm(total=100, desc=f"terramech run {name}", unit="%", disable=not show, file=sys.stderr,
-                       bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}")
+                       bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}{postfix}")
         bar.n = round(100 * fraction)
         bar.refresh()
 
+    outcome = None
     try:
         try:
             outcome = run_scenario(args.scenario, args.overrides, out, progress=progress,
                                    plots=not args.no_plots)
         finally:
             if bar is not None:
+                if outcome is not None:  # the bar ends where the rover did, and says why
+                    bar.set_postfix_str(f"{outcome['summary']['termination']} at "
+                                        f"{outcome['summary']['distance']:.4g} m", refresh=True)
                 bar.close()
     except KeyboardInterrupt:
         print(f"terramech run: interrupted; nothing written to {out}", file=sys.stderr)
@@ -61,6 +65,10 @@ def handle(args) -> int:
         print(json.dumps({key: summary[key] for key in summary if key != "energy_balance"}, indent=2))
     else:
         print(format_summary(outcome["config"].scenario.name, summary, outcome["out"]))
+    if summary["newton_capped_steps"]:
+        print(f"terramech run: note: {summary['newton_capped_steps']} steps stopped at the Newton iteration cap "
+              "before converging (raise simulation.newton_max_iterations or shorten simulation.time_step)",
+              file=sys.stderr)
     for note in outcome["notes"]:
         print(f"terramech run: {note}", file=sys.stderr)
     return 0
@@ -104,6 +112,7 @@ def format_summary(name: str, s: dict, out) -> str:
         ("max sinkage", _fmt(1e3 * s["max_sinkage"], "mm")),
         ("mean slip", _fmt(s["mean_slip"])),
         ("regimes (wheel-time)", ", ".join(f"{k} {100 * v:.1f} %" for k, v in s["regime_fraction"].items())),
+        ("motor-limited", f"{100 * s['motor_limited_fraction']:.1f} % of driven wheel-time"),
         ("safe load exceeded", f"{s['safe_load_exceeded']} wheel-steps"),
         ("stuck at", _fmt(s["stuck_position"], "m")),
         ("energy balance error", f"{100 * s['energy_balance']['residual_fraction']:.3f} % of motor work"),

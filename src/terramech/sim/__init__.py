@@ -4,11 +4,11 @@ from .control import Controller, SpeedProfile
 from .dynamics import BatchModel, State, step
 from .simulation import BatchResult, SimulationSettings, simulate
 from .terrain import SoilZone, Terrain
-from .torques import REGIMES, TorqueBalance, classify
+from .torques import REGIME_TOLERANCE, REGIMES, TorqueBalance, classify
 from .vehicle import Axle, Drive, Rover, normal_loads
 
 __all__ = [
-    "Axle", "BatchModel", "BatchResult", "Controller", "Drive", "REGIMES", "Rover", "SimulationSettings",
+    "Axle", "BatchModel", "BatchResult", "Controller", "Drive", "REGIMES", "REGIME_TOLERANCE", "Rover", "SimulationSettings",
     "SoilZone", "SpeedProfile", "State", "Terrain", "TorqueBalance", "classify", "normal_loads", "simulate",
     "step",
 ]

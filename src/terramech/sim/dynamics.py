@@ -100,7 +100,8 @@ class BatchModel:
     hold_speed: np.ndarray
     slip_speed_floor: float = 0.01
     moving_speed: float = 0.01
-    newton_iterations: int = 2
+    newton_tolerance: float = 1e-9
+    newton_max_iterations: int = 30
     names: list = field(default_factory=list)
     wheel_names: list = field(default_factory=list)
 
@@ -121,7 +122,8 @@ class BatchModel:
 
     @classmethod
     def from_rovers(cls, rovers, controllers, terrain: Terrain, profile: SpeedProfile, *,
-                    slip_speed_floor=0.01, moving_speed=0.01, newton_iterations=2, names=None) -> BatchModel:
+                    slip_speed_floor=0.01, moving_speed=0.01, newton_tolerance=1e-9, newton_max_iterations=30,
+                    names=None) -> BatchModel:
         """Stack rovers (same axle layout) and their controllers into one batch."""
         rovers, controllers = list(rovers), list(controllers)
         layout = [(a.wheels,) for a in rovers[0].axles]
@@ -160,7 +162,7 @@ class BatchModel:
             ki=np.array([c.ki for c in controllers], dtype=float),
             hold_speed=np.array([c.hold_speed for c in controllers], dtype=float),
             slip_speed_floor=float(slip_speed_floor), moving_speed=float(moving_speed),
-            newton_iterations=int(newton_iterations),
+            newton_tolerance=float(newton_tolerance), newton_max_iterations=int(newton_max_iterations),
             names=list(names or [r.name for r in rovers]), wheel_names=rovers[0].wheel_names(),
         )
 
@@ -184,6 +186,14 @@ class State:
         return cls(time=0.0, position=np.full(b, float(position)), speed=np.zeros(b),
                    angular_speed=np.zeros((b, w)), integral=np.zeros(b), longitudinal_force=np.zeros(b),
                    stop_index=np.zeros(b, dtype=np.int64), stop_timer=np.zeros(b))
+
+
+def _row_sum(x):
+    """Sum over the wheels in index order (the compiled kernel's order), so both paths round alike."""
+    total = x[:, 0].copy()
+    for w in range(1, x.shape[1]):
+        total += x[:, w]
+    return total
 
 
 def _chassis_slope(model: BatchModel, x):
@@ -211,7 +221,10 @@ def _implicit_step(model, v, omega, demand, brake, ideal, length, shear_modulus,
     hold = dt * brake
     v_new, omega_new = v.copy(), omega.copy()
     s_previous = None
-    for _ in range(model.newton_iterations):
+    done = np.zeros(v.shape, dtype=bool)
+    iterations = np.zeros(v.shape, dtype=np.int64)
+    for _ in range(model.newton_max_iterations):
+        iterations += ~done
         s, ds_du, ds_dv = regularised_slip(v_new[:, None], omega_new * radius, model.slip_speed_floor)
         if s_previous is not None:
             # Thrust is odd in slip: concave for s > 0, convex for s < 0.  A Newton step that
@@ -223,7 +236,7 @@ def _implicit_step(model, v, omega, demand, brake, ideal, length, shear_modulus,
                 s, ds_du, ds_dv = regularised_slip(v_new[:, None], omega_new * radius, model.slip_speed_floor)
         s_previous = s
         thrust = ideal * f.shear_displacement_factor(s, length, shear_modulus)     # eq. (23) / (26)
-        slope_h = ideal * _shear_factor_slope(np.abs(s) * length / shear_modulus) * length / shear_modulus
+        slope_h = ideal * _shear_factor_slope(np.abs(s) * length / shear_modulus) * (length / shear_modulus)
         a = slope_h * ds_du * radius
         c = -slope_h * ds_dv
         line = available_torque(stall, omega_new, top)
@@ -237,12 +250,19 @@ def _implicit_step(model, v, omega, demand, brake, ideal, length, shear_modulus,
         free = np.abs(q_now) > hold                               # brake not holding the wheel
         beta = np.where(free, dt * radius * c / diag, 0.0)         # omega+ = alpha + beta V+
         alpha = np.where(free, (q0 - hold * np.sign(q_now)) / diag, 0.0)
-        lhs = m + dt * (c - a * beta).sum(axis=1)
-        rhs = m * v + dt * ((thrust - a * omega_new + c * v_new[:, None] + a * alpha).sum(axis=1) - gravity_force)
-        v_new = np.sign(rhs) * np.maximum(np.abs(rhs) - dt * total_resistance, 0.0) / lhs
-        q = q0 + dt * radius * c * v_new[:, None]
-        omega_new = np.sign(q) * np.maximum(np.abs(q) - hold, 0.0) / diag
-    return v_new, omega_new
+        lhs = m + dt * _row_sum(c - a * beta)
+        rhs = m * v + dt * (_row_sum(thrust - a * omega_new + c * v_new[:, None] + a * alpha) - gravity_force)
+        v_next = np.sign(rhs) * np.maximum(np.abs(rhs) - dt * total_resistance, 0.0) / lhs
+        q = q0 + dt * radius * c * v_next[:, None]
+        omega_next = np.sign(q) * np.maximum(np.abs(q) - hold, 0.0) / diag
+        # converged: no speed (chassis, or a rim's omega r) moved by more than the tolerance
+        change = np.maximum(np.abs(v_next - v_new), (np.abs(omega_next - omega_new) * radius).max(axis=1))
+        v_new = np.where(done, v_new, v_next)
+        omega_new = np.where(done[:, None], omega_new, omega_next)
+        done |= change <= model.newton_tolerance
+        if done.all():
+            break
+    return v_new, omega_new, iterations, ~done
 
 
 def step(model: BatchModel, state: State, dt: float, active=None):
@@ -271,15 +291,23 @@ def step(model: BatchModel, state: State, dt: float, active=None):
                         model.com_height, model.wheels_per_axle)
     leading_axle = np.where(v >= 0.0, model.axle_offset.shape[1] - 1, 0)
     leading = model.wheel_axle[None, :] == leading_axle[:, None]
-    forces = evaluate_forces(soil, wheel, load, 1.0, leading, braked, broadcast=False)
+    # eq. (15)'s two coefficients, released and engaged, are the ends of the brake's range: a brake
+    # applying a fraction of its torque adds that fraction of the difference (a coefficient that
+    # jumped at the first newton-metre of braking made steady descents chatter, see docs)
+    coefficient = wheel.rolling_coefficient + (wheel.braked_rolling_coefficient - wheel.rolling_coefficient) * (
+        brake / np.where(model.brake_torque > 0.0, model.brake_torque, 1.0))
+    forces = evaluate_forces(soil, SimpleNamespace(**{**vars(wheel), "rolling_coefficient": coefficient}), load,
+                             1.0, leading, False, broadcast=False)
     resistance = forces.total_resistance
     ideal, length, shear_modulus = forces.ideal_tractive_force, forces.contact_length, soil.shear_modulus
     gravity_force = model.weight * np.sin(slope)
     # --- integrate: implicit step (backward Euler, semi-smooth Newton; see module docstring)
-    total_resistance = resistance.sum(axis=1)
-    v_new, omega_new = _implicit_step(model, v, omega, demand, brake, ideal, length, shear_modulus,
-                                      total_resistance, gravity_force, dt)
-    motor = np.minimum(demand, available_torque(model.stall_torque, omega_new, model.max_wheel_speed))
+    total_resistance = _row_sum(resistance)
+    v_new, omega_new, iterations, capped = _implicit_step(model, v, omega, demand, brake, ideal, length,
+                                                          shear_modulus, total_resistance, gravity_force, dt)
+    line = available_torque(model.stall_torque, omega_new, model.max_wheel_speed)
+    motor = np.minimum(demand, line)
+    motor_limited = (demand > line) & (model.stall_torque > 0.0)
     # final forces at the new state
     s = regularised_slip(v_new[:, None], omega_new * radius, model.slip_speed_floor, partials=False)
     thrust = ideal * f.shear_displacement_factor(s, length, shear_modulus)
@@ -307,7 +335,10 @@ def step(model: BatchModel, state: State, dt: float, active=None):
         "compression": forces.compression, "bulldozing": forces.bulldozing, "rolling": forces.rolling,
         "motor_torque": motor, "motor_demand": demand, "brake_torque": brake, "braked": braked,
         "safe_load": forces.safe_load, "overloaded": forces.overloaded,
-        "regime": torques.regime(np.abs(v_new) > model.moving_speed), "torques": torques,
+        "regime": torques.regime(v_new > model.moving_speed,
+                                 _row_sum(thrust) > total_resistance + gravity_force),
+        "torques": torques, "motor_limited": motor_limited, "iterations": iterations, "capped": capped,
+        "pitch": pitch,
         # power terms for the energy bookkeeping, all at the end-of-step state [W]
         "motor_power": motor * omega_new,
         "battery_power": np.maximum(motor * omega_new, 0.0) / model.efficiency,

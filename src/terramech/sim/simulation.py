@@ -15,7 +15,7 @@ import numpy as np
 from .dynamics import BatchModel, State, step
 from .torques import REGIMES
 
-__all__ = ["SimulationSettings", "BatchResult", "simulate", "WHEEL_CHANNELS", "ENERGY_TERMS"]
+__all__ = ["SimulationSettings", "BatchResult", "simulate", "simulate_reference", "WHEEL_CHANNELS", "ENERGY_TERMS"]
 
 # per-wheel channels recorded in the timeseries, with their units
 WHEEL_CHANNELS = {
@@ -55,7 +55,40 @@ class BatchResult:
 
 
 def simulate(model: BatchModel, settings: SimulationSettings, *, progress=None) -> BatchResult:
-    """Run every rover of ``model`` to its end; ``progress(distance_fraction)`` is called now and then."""
+    """Run every rover of ``model`` to its end with the compiled kernel.
+
+    ``progress(fraction)`` is called between chunks of steps with the smallest fraction of
+    its path a running rover has driven, and at the end with the fraction driven.
+    """
+    from .batch import pack, run_packed, summarise, timeseries
+
+    b, w = model.wheel.diameter.shape
+    if settings.record:
+        _check_recording_size(-(-step_count(settings) // settings.record_every), b, w)
+    packed = pack(model, settings)
+    ss, omega, aw, records = run_packed(packed, progress=progress)
+    summaries = summarise(packed, ss, omega, aw)
+    return BatchResult(names=list(model.names), wheel_names=list(model.wheel_names),
+                       termination=[s["termination"] for s in summaries], summary=summaries,
+                       timeseries=timeseries(packed, records) if settings.record else {},
+                       units={**ROVER_CHANNELS, **WHEEL_CHANNELS}, terrain=model.terrain)
+
+
+def step_count(settings: SimulationSettings) -> int:
+    """Steps of a run of these settings."""
+    from .batch import step_count as count
+
+    return count(settings.time_limit, settings.time_step)
+
+
+def simulate_reference(model: BatchModel, settings: SimulationSettings) -> BatchResult:
+    """The same run with the numpy step of :mod:`terramech.sim.dynamics`: the test oracle of the kernel.
+
+    Every rover steps in lockstep (a finished one is frozen); far slower than
+    :func:`simulate`, and only for tests and benchmarks.
+    """
+    from .batch import summary_dict
+
     dt = settings.time_step
     b, w = model.wheel.diameter.shape
     state = State.at_rest(model)
@@ -65,25 +98,22 @@ def simulate(model: BatchModel, settings: SimulationSettings, *, progress=None) 
     stuck_for = np.zeros(b)
     stuck_position = np.full(b, np.nan)
     driven = model.stall_torque > 0.0
-    # running sums per wheel (B, W), reduced over the wheels once at the end
     totals = {name: np.zeros((b, w)) for name in ("battery", "motor", *ENERGY_TERMS)}
-    regime_steps = np.zeros((b, w, len(REGIMES)), dtype=np.int64)
+    regime_steps = np.zeros((b, w, len(REGIMES)))
     codes = np.arange(len(REGIMES), dtype=np.int8)
-    active_steps = np.zeros(b, dtype=np.int64)
+    active_steps = np.zeros(b)
     slip_sum = np.zeros((b, w))
     overloaded_steps = np.zeros((b, w), dtype=np.int64)
     max_sinkage = np.zeros((b, w))
+    motor_limited = np.zeros((b, w))
+    capped = np.zeros(b, dtype=np.int64)
+    iterations = np.zeros(b)
     duration = np.zeros(b)
     elevation0 = model.terrain.elevation_at(state.position)
     records = []
-    steps = int(np.ceil(settings.time_limit / dt - 1e-9))
-    if settings.record:
-        _check_recording_size(steps // settings.record_every + 1, b, w)
-    for k in range(steps):
-        old = state
+    for k in range(step_count(settings)):
         state, ch = step(model, state, dt, active)
         live = active[:, None]
-        # --- bookkeeping of the rovers still running
         wdt = dt * live
         totals["battery"] += ch["battery_power"] * wdt
         totals["motor"] += ch["motor_power"] * wdt
@@ -94,11 +124,13 @@ def simulate(model: BatchModel, settings: SimulationSettings, *, progress=None) 
         active_steps += active
         slip_sum += ch["slip"] * live
         overloaded_steps += ch["overloaded"] & live
+        motor_limited += ch["motor_limited"] & live
+        capped += ch["capped"] & active
+        iterations += ch["iterations"] * active
         np.maximum(max_sinkage, ch["sinkage"] * live, out=max_sinkage)
-        duration = np.where(active, state.time, duration)
+        duration = np.where(active, (k + 1) * dt, duration)
         if settings.record and k % settings.record_every == 0:
             records.append(_record(model, state, ch, totals["battery"].sum(axis=1)))
-        # --- events
         spinning = np.all((regime == REGIMES.index("spin")) | ~driven, axis=1) & driven.any(axis=1)
         slow = np.abs(state.speed) < settings.stuck_speed
         stuck_for = np.where(active & slow & spinning, stuck_for + dt, 0.0)
@@ -108,57 +140,28 @@ def simulate(model: BatchModel, settings: SimulationSettings, *, progress=None) 
         termination[stuck] = "stuck"
         stuck_position = np.where(stuck, state.position, stuck_position)
         active &= ~(done | stuck)
-        if progress is not None and k % 200 == 0:
-            progress(float(np.clip(np.min(np.where(active, state.position / end, 1.0)), 0.0, 1.0)))
         if not active.any():
             break
-        del old
-    if progress is not None:
-        progress(1.0)
-    totals = {name: value.sum(axis=1) for name, value in totals.items()}
-    regime_time = regime_steps.sum(axis=1) * dt
-    active_time = active_steps * dt * w
-    slip_sum = slip_sum.sum(axis=1) * dt
-    overloaded_steps = overloaded_steps.sum(axis=1)
-    max_sinkage = max_sinkage.max(axis=1)
-    # energy stored in motion and height, for the balance check
     kinetic = 0.5 * model.mass * state.speed**2 + 0.5 * (model.inertia * state.angular_speed**2).sum(axis=1)
     potential = model.weight * (model.terrain.elevation_at(state.position) - elevation0)
-    summaries = []
-    for i in range(b):
-        distance = float(state.position[i])
-        losses = {term: float(totals[term][i]) for term in ENERGY_TERMS}
-        losses["drive"] = float(totals["battery"][i] - totals["motor"][i])
-        stored = float(kinetic[i] + potential[i])
-        motor_work = float(totals["motor"][i])
-        residual = motor_work - stored - sum(losses[t] for t in ENERGY_TERMS)
-        summaries.append({
-            "termination": str(termination[i]),
-            "distance": distance,
-            "duration": float(duration[i]),
-            "energy": float(totals["battery"][i]),
-            "energy_per_distance": float(totals["battery"][i]) / distance if distance > 0.0 else None,
-            "max_sinkage": float(max_sinkage[i]),
-            "mean_slip": float(slip_sum[i] / active_time[i]) if active_time[i] > 0 else 0.0,
-            "regime_fraction": {name: float(regime_time[i, c] / active_time[i]) if active_time[i] > 0 else 0.0
-                                for c, name in enumerate(REGIMES)},
-            "safe_load_exceeded": int(overloaded_steps[i]),
-            "stuck_position": None if np.isnan(stuck_position[i]) else float(stuck_position[i]),
-            "final_speed": float(state.speed[i]),
-            "energy_balance": {
-                "battery": float(totals["battery"][i]), "motor_work": motor_work,
-                "kinetic": float(kinetic[i]), "potential": float(potential[i]), **losses,
-                "residual": residual,
-                "residual_fraction": residual / motor_work if motor_work > 0 else 0.0,
-            },
-        })
+    summaries = [summary_dict(
+        termination=str(termination[i]), distance=float(state.position[i]), duration=float(duration[i]),
+        battery=float(totals["battery"][i].sum()), motor=float(totals["motor"][i].sum()),
+        losses={t: float(totals[t][i].sum()) for t in ENERGY_TERMS}, max_sinkage=float(max_sinkage[i].max()),
+        slip_sum=float(slip_sum[i].sum()), wheel_steps=float(active_steps[i]) * w,
+        regime_steps=[float(regime_steps[i, :, c].sum()) for c in range(len(REGIMES))],
+        overloaded=int(overloaded_steps[i].sum()),
+        stuck_position=None if np.isnan(stuck_position[i]) else float(stuck_position[i]),
+        final_speed=float(state.speed[i]), kinetic=float(kinetic[i]), potential=float(potential[i]),
+        motor_limited=float(motor_limited[i].sum()), driven_steps=float(active_steps[i]) * float(driven[i].sum()),
+        capped=int(capped[i]), iterations=float(iterations[i]), steps=float(active_steps[i]))
+        for i in range(b)]
     timeseries = {}
     if records:
         timeseries = {name: np.stack([r[name] for r in records]) for name in records[0]}
-    units = {**ROVER_CHANNELS, **WHEEL_CHANNELS}
     return BatchResult(names=list(model.names), wheel_names=list(model.wheel_names),
-                       termination=[str(t) for t in termination], summary=summaries,
-                       timeseries=timeseries, units=units, terrain=model.terrain)
+                       termination=[s["termination"] for s in summaries], summary=summaries,
+                       timeseries=timeseries, units={**ROVER_CHANNELS, **WHEEL_CHANNELS}, terrain=model.terrain)
 
 
 RECORD_LIMIT = 4 * 2**30  # bytes of recorded channels a run may hold in memory

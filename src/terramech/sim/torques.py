@@ -5,26 +5,30 @@ tractive force), the net torque from motor and gravity, and the resistance torqu
 (radius x total resistance):
 
 * ``roll``  – T_motor < T_traction and T_net > T_resistance: rotates and propels;
-* ``stall`` – T_motor < T_traction and T_net < T_resistance: does not propel, rover at rest;
+* ``stall`` – T_motor < T_traction and T_net < T_resistance: does not propel;
 * ``slip``  – T_motor > T_traction and T_net > T_resistance: slips but propels;
 * ``spin``  – T_motor > T_traction and T_net < T_resistance: spins, rover at rest (stuck).
 
 "Roll" means thrust within the soil's capacity, with small bounded slip, not s = 0
-(ERRATA #7).  T_traction uses ``max_tractive_force`` (H at s = 1, ERRATA #6).
+(decision D7).  T_traction uses ``max_tractive_force`` (H at s = 1, decision D6).
 
-In the first inequality T_motor is the torque the controller asks of the motor:
-a motor on its torque-speed line delivers, in a steady spin, exactly the torque
-the soil takes (T_motor = T_traction, undecidable), while the demand says whether
-the drive is trying to overpower the soil.  In T_net the motor torque is the one
-applied.
+Both inequalities are decided from what the wheel actually gets, not from what the
+controller asks:
 
-The second inequality decides whether the wheels propel the rover.  The wheels
-share one rigid chassis, so it is taken over the rover (sum of T_net against sum
-of T_resistance over its wheels): one wheel cannot propel a rover that the others
-hold at rest.  It decides a rover at rest; a rover in steady motion has
-T_net = T_resistance exactly (that is what steady means), so there the strict
-inequality cannot decide and the motion itself, the outcome the inequality
-predicts, does: the wheels of a rover moving faster than ``moving_speed`` propel it.
+* **First inequality.** T_motor is the torque the drive applies at the end of the step
+  (the demand, capped by the motor's torque–speed line).  In a steady spin the line
+  settles exactly on T_traction, so the motor counts as overpowering the soil when it
+  applies at least ``1 - REGIME_TOLERANCE`` of T_traction (0.1 %).  A motor held back
+  by its torque–speed line is not "slipping" for that: it is counted apart, as
+  motor-limited running (``motor_limited_fraction`` in the summary).
+* **Second inequality.** A wheel propels when its drive torque exceeds its brake torque
+  and the rover either moves forward faster than ``moving_speed`` or is being pushed
+  forward by the ground (the thrust of all its wheels beats their resistance and
+  gravity's pull).  In steady motion T_net = T_resistance exactly (that is what steady
+  means), so there the strict inequality cannot decide and the motion does.  A coasting
+  wheel (no drive torque), a braking one, a towed one and the wheels of a rover rolling
+  back do not propel; wheels spinning up while the ground does not yet move the rover
+  do not either.
 """
 
 from __future__ import annotations
@@ -39,14 +43,19 @@ REGIMES = ("roll", "stall", "slip", "spin")
 ROLL, STALL, SLIP, SPIN = range(4)
 
 
-def classify(motor, traction, net, resistance, moving=False):
-    """Regime code (index into REGIMES) from the paper's two inequalities.
+REGIME_TOLERANCE = 1e-3
+"""A motor torque within this fraction of T_traction overpowers the soil (see the module docstring)."""
 
-    ``moving`` (broadcastable bool) marks wheels of rovers in motion, which propel
-    by definition (see the module docstring).
+
+def classify(motor, traction, brake, propelling):
+    """Regime code (index into REGIMES) of every wheel.
+
+    ``motor``, ``traction`` and ``brake`` are the applied motor torque, T_traction and the
+    applied brake torque [N m]; ``propelling`` (broadcastable bool) marks rovers moving
+    forward or pushed forward by the ground (see the module docstring).
     """
-    over_traction = motor > traction
-    propels = (net > resistance) | moving
+    over_traction = (motor > (1.0 - REGIME_TOLERANCE) * traction) & (motor > 0.0)
+    propels = (motor > brake) & propelling
     return np.where(over_traction, np.where(propels, SLIP, SPIN), np.where(propels, ROLL, STALL)).astype(np.int8)
 
 
@@ -85,8 +94,11 @@ class TorqueBalance:
         """
         return self.motor - self.gravity - self.brake
 
-    def regime(self, moving=False) -> np.ndarray:
-        """Regime code per wheel (index into REGIMES); ``moving`` (B,) marks rovers in motion."""
-        net = self.net.sum(axis=-1, keepdims=True)
-        resistance = self.resistance.sum(axis=-1, keepdims=True)
-        return classify(self.demand, self.traction, net, resistance, np.asarray(moving)[..., None])
+    def regime(self, moving=False, pushed=False) -> np.ndarray:
+        """Regime code per wheel (index into REGIMES).
+
+        ``moving`` (B,) marks rovers moving forward faster than ``moving_speed``;
+        ``pushed`` (B,) those whose wheels' thrust beats their resistance and gravity.
+        """
+        propelling = (np.asarray(moving) | np.asarray(pushed))[..., None]
+        return classify(self.motor, self.traction, self.brake, propelling)

@@ -1,0 +1,620 @@
+"""The compiled simulation core: the whole time loop of one rover, on floats, with numba.
+
+Every rover of a batch runs its own loop (``prange`` over rovers): observe, stops,
+control, normal loads (with lift-off), the wheel model (white paper eqs. 7-27), the
+implicit step, the torques and regimes, energy bookkeeping, events and the recorded
+row.  Rovers share nothing, so a rover's result does not depend on the others in the
+batch nor on the number of threads.
+
+The wheel model here is a scalar transcription of :mod:`terramech.formulas`, in the
+same operation order; the numpy step of :mod:`terramech.sim.dynamics` is the
+reference it is tested against, one step at a time, to 1e-12.
+
+Parameters travel as packed float arrays (see :mod:`terramech.sim.batch`, which
+builds them); the column indices below name their fields.  A failure inside the
+kernel (a state that became non-finite) is a status code in the rover's state that
+Python turns into :class:`terramech.SimulationError`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .torques import REGIME_TOLERANCE
+
+__all__ = ["run_chunk", "step_once", "wheel_forces", "shear_factor", "regularised_slip", "axle_loads",
+           "STATUS_QUANTITY", "REGIME_TOLERANCE"]
+
+# --- per-rover parameters RP[b, :]
+MASS, GRAVITY, COM_HEIGHT, KP, KI, HOLD, FLOOR, MOVING, DT, NSTEPS, STUCK_TIME, STUCK_SPEED, TOL, CAP, \
+    NAXLES, NWHEELS, NPOINTS, NZONES, NPROFILE, RECORD_EVERY, END, RECORD = range(22)
+N_RP = 22
+# --- per-axle AP[b, a, :]
+A_OFFSET, A_STIFFNESS, A_WHEELS = range(3)
+N_AP = 3
+# --- per-wheel WP[b, w, :]
+W_DIAMETER, W_WIDTH, W_ROLLING, W_BRAKED_ROLLING, W_GROUSERS, W_GROUSER_HEIGHT, W_INERTIA, W_STALL, W_TOP, \
+    W_EFFICIENCY, W_BRAKE, W_AXLE = range(12)
+N_WP = 12
+# --- soil table ST[b, zone, :], the order of terrain.SOIL_FIELDS
+S_KC, S_KPHI, S_N, S_C, S_PHI, S_GAMMA, S_K, S_NQ, S_NC, S_NGAMMA, S_KCB, S_KGAMMA = range(12)
+N_SOIL = 12
+# --- rover state SS[b, :]
+X, V, INTEGRAL, LONGITUDINAL, STOP_INDEX, STOP_TIMER, STUCK_FOR, STEP, ACTIVE, TERMINATION, DURATION, \
+    STUCK_POSITION, ELEVATION0, STATUS, ACTIVE_STEPS, CAPPED, STATUS_STEP, ITERATIONS = range(18)
+N_SS = 18
+# --- per-wheel running sums AW[b, w, :]
+E_BATTERY, E_MOTOR, E_SLIP, E_COMPACTION, E_BULLDOZING, E_ROLLING, E_BRAKE, SLIP_SUM, OVERLOADED, MAX_SINKAGE, \
+    MOTOR_LIMITED, DRIVEN_STEPS, REG_ROLL, REG_STALL, REG_SLIP, REG_SPIN = range(16)
+N_AW = 16
+# --- per-wheel channels of one step CH[w, :]
+C_LOAD, C_SINKAGE, C_SLIP, C_THRUST, C_RESISTANCE, C_MOTOR, C_DEMAND, C_BRAKE, C_MAX_THRUST, C_COMPRESSION, \
+    C_BULLDOZING, C_ROLLING, C_SAFE_LOAD, C_OVERLOADED, C_REGIME, C_P_MOTOR, C_P_BATTERY, C_P_SLIP, \
+    C_P_COMPACTION, C_P_BULLDOZING, C_P_ROLLING, C_P_BRAKE, C_MOTOR_LIMITED, C_OMEGA, C_IDEAL, \
+    C_LENGTH = range(26)
+N_CH = 26
+# --- rover channels of one step CR[:]
+R_SLOPE, R_TARGET, R_X, R_V, R_INTEGRAL, R_LONGITUDINAL, R_STOP_INDEX, R_STOP_TIMER, R_ITERATIONS, \
+    R_CAPPED, R_PITCH = range(11)
+N_CR = 11
+# --- recorded rows: rover RR[b, row, :] and wheel RW[b, row, w, :]
+REC_ROVER = ("time", "position", "elevation", "speed", "target_speed", "slope", "energy")
+REC_WHEEL = ("normal_load", "sinkage", "slip", "tractive_force", "resistance", "motor_torque", "brake_torque",
+             "angular_speed", "regime")
+
+TERM_TIME_LIMIT, TERM_COMPLETED, TERM_STUCK, TERM_FAILED = 0, 1, 2, 3
+TERMINATIONS = ("time_limit", "completed", "stuck", "failed")
+STATUS_QUANTITY = {1: "speed", 2: "angular_speed", 3: "position", 4: "normal_load", 5: "sinkage",
+                   6: "energy"}
+ROLL, STALL, SLIP, SPIN = 0, 1, 2, 3
+
+_SERIES_BELOW = 1e-2   # as terramech.formulas.traction
+_SLOPE_SERIES_BELOW = 0.05
+
+
+# --------------------------------------------------------------------------- the wheel model (eqs. 7-27)
+
+
+@njit(cache=True, inline="always")
+def _sign(x):
+    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else x * 0.0)
+
+
+@njit(cache=True)
+def shear_factor(slip, contact_length, shear_modulus):
+    """The slip bracket of eqs. (23)/(26), odd in slip: terramech.formulas.shear_displacement_factor."""
+    x = abs(slip) * contact_length / shear_modulus
+    if x >= _SERIES_BELOW:
+        bracket = 1.0 + math.expm1(-x) / x
+    else:
+        bracket = x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x * (1.0 / 120.0 - x / 720.0))))
+    return _sign(slip) * bracket
+
+
+@njit(cache=True)
+def shear_factor_slope(x):
+    """d/dx of the eq. (23) bracket 1 - (1 - exp(-x)) / x: (1 - (1 + x) exp(-x)) / x**2 (series below 0.05)."""
+    if x >= _SLOPE_SERIES_BELOW:
+        return (-math.expm1(-x) - x * math.exp(-x)) / (x * x)
+    return 0.5 - x * (1.0 / 3.0 - x * (1.0 / 8.0 - x / 30.0))
+
+
+@njit(cache=True)
+def wheel_forces(normal_load, diameter, width, rolling_coefficient, grouser_count, grouser_height, leading,
+                 k_c, k_phi, n, cohesion, friction_angle, unit_weight, shear_modulus, N_q, N_c, N_gamma, K_c,
+                 K_gamma):
+    """One wheel on one soil at one load: the pipeline of ``WheelResistance.evaluate`` on floats.
+
+    Returns (sinkage, contact_length, compression, bulldozing, rolling, total_resistance,
+    ideal_tractive_force, max_tractive_force, safe_load, contact_angle, grousers_in_contact).
+    """
+    load = normal_load if normal_load >= 0.0 else 0.0
+    # eq. (8)
+    base = 3.0 * load / ((3.0 - n) * (k_c + width * k_phi) * math.sqrt(diameter))
+    z = base ** (2.0 / (2.0 * n + 1.0))
+    # eqs. (18), (24), A = b l
+    ratio = 2.0 * z / diameter
+    ratio = 0.0 if ratio < 0.0 else (1.0 if ratio > 1.0 else ratio)
+    alpha = math.acos(1.0 - ratio)
+    length = 0.5 * diameter * alpha
+    area = length * width
+    # eq. (11)
+    bearing = cohesion * N_c + unit_weight * (z * N_q + 0.5 * width * N_gamma)
+    safe = area * bearing
+    # eq. (19)
+    t = math.tan(0.25 * math.pi - 0.5 * friction_angle)
+    zz = z if z >= 0.0 else 0.0
+    l0 = zz * t * t
+    # eq. (27)
+    n_g = grouser_count * length / (math.pi * diameter)
+    # eq. (7)
+    n1 = n + 1.0
+    compression = (k_c + width * k_phi) * zz ** n1 / n1
+    # eq. (17), leading wheels only
+    if leading:
+        tan_phi = math.tan(friction_angle)
+        wedge = 0.5 * width * (1.0 + tan_phi / math.tan(alpha)) if alpha > 0.0 else 0.0 * alpha
+        front = wedge * (2.0 * zz * cohesion * K_c + unit_weight * zz * zz * K_gamma)
+        bulldozing = (front + l0 * l0 * l0 * unit_weight / 3.0 * (0.5 * math.pi - friction_angle)
+                      + cohesion * l0 * l0 * (1.0 + math.tan(0.25 * math.pi + 0.5 * friction_angle)))
+    else:
+        bulldozing = 0.0 * z
+    # eq. (15)
+    rolling = load * rolling_coefficient
+    total = compression + bulldozing + rolling
+    # eqs. (25) / (26)
+    if grouser_height > 0.0:
+        h_ratio = grouser_height / width
+        side = 0.64 * h_ratio * math.atan2(width, grouser_height)
+        ideal = area * cohesion * (1.0 + 2.0 * h_ratio * n_g) + load * math.tan(friction_angle) * (1.0 + side)
+    else:
+        ideal = area * cohesion + load * math.tan(friction_angle)
+    most = ideal * shear_factor(1.0, length, shear_modulus)
+    return z, length, compression, bulldozing, rolling, total, ideal, most, safe, alpha, n_g
+
+
+@njit(cache=True)
+def regularised_slip(speed, circumferential_speed, floor):
+    """Slip (u - V) / max(|u|, |V|, floor) clipped to [-1, 1], with ds/du and ds/dV (dynamics.regularised_slip)."""
+    u, v = circumferential_speed, speed
+    au, av = abs(u), abs(v)
+    scale = max(max(au, av), floor)
+    s_raw = (u - v) / scale
+    s = -1.0 if s_raw < -1.0 else (1.0 if s_raw > 1.0 else s_raw)
+    inside = (1.0 if s == s_raw else 0.0) / scale
+    ds_du = inside * (1.0 - (s * _sign(u) if (au >= av and au >= floor) else 0.0))
+    ds_dv = inside * (-1.0 - (s * _sign(v) if (av > au and av >= floor) else 0.0))
+    return s, ds_du, ds_dv
+
+
+@njit(cache=True, inline="always")
+def _line(stall, omega, top):
+    """The drive's torque-speed line at the wheel (control.available_torque)."""
+    f = 1.0 - omega / top
+    f = 0.0 if f < 0.0 else (1.0 if f > 1.0 else f)
+    return stall * f
+
+
+# --------------------------------------------------------------------------- the rover
+
+
+@njit(cache=True)
+def axle_loads(fz, moment, axle_offset, axle_stiffness, n_axles, active, loads):
+    """Axle loads of the rigid chassis on springs with lift-off (vehicle.normal_loads), into ``loads``.
+
+    ``fz`` is the weight normal to the ground, ``moment`` the sum of x_i N_i the load
+    transfer asks for; ``active`` is scratch.
+    """
+    for a in range(n_axles):
+        active[a] = True
+    for _ in range(n_axles):
+        s0 = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        for a in range(n_axles):
+            ka = axle_stiffness[a] if active[a] else 0.0
+            s0 += ka
+            s1 += ka * axle_offset[a]
+            s2 += ka * axle_offset[a] * axle_offset[a]
+        det = s0 * s2 - s1 * s1
+        if det <= 1e-12 * s0 * s2:
+            heave = fz / max(s0, 1e-300)
+            pitch = 0.0
+        else:
+            heave = (fz * s2 - moment * s1) / det
+            pitch = (moment * s0 - fz * s1) / det
+        worst = -1
+        worst_load = math.inf
+        for a in range(n_axles):
+            ka = axle_stiffness[a] if active[a] else 0.0
+            loads[a] = ka * (heave + pitch * axle_offset[a])
+            if active[a] and loads[a] < 0.0 and loads[a] < worst_load:
+                worst_load = loads[a]
+                worst = a
+        if worst < 0:
+            break
+        active[worst] = False
+    for a in range(n_axles):
+        if loads[a] < 0.0:
+            loads[a] = 0.0
+
+
+@njit(cache=True, inline="always")
+def _index_right(values, count, x):
+    """searchsorted(values[:count], x, side='right') - 1, clipped to [0, count - 1]."""
+    lo, hi = 0, count
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if x < values[mid]:
+            hi = mid
+        else:
+            lo = mid + 1
+    i = lo - 1
+    return 0 if i < 0 else (count - 1 if i > count - 1 else i)
+
+
+@njit(cache=True, inline="always")
+def _interp(x, xs, ys, count):
+    """np.interp(x, xs[:count], ys[:count]): linear, clamped at the ends."""
+    if x <= xs[0]:
+        return ys[0]
+    if x >= xs[count - 1]:
+        return ys[count - 1]
+    j = _index_right(xs, count, x)
+    slope = (ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j])
+    return slope * (x - xs[j]) + ys[j]
+
+
+# --------------------------------------------------------------------------- one step
+
+
+@njit(cache=True)
+def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, spos, sdur, ss, omega, ch, cr,
+             axle_load, axle_active, q0s, diag, hold, ideal, length, shear, radius, leading_w):
+    """One step of rover b from (ss[b], omega[b]); channels into ch (W, N_CH) and cr (N_CR,).
+
+    Does not change ss or omega: the caller commits cr's new state.
+    """
+    nw = int(rp[b, NWHEELS])
+    na = int(rp[b, NAXLES])
+    dt = rp[b, DT]
+    m = rp[b, MASS]
+    weight = m * rp[b, GRAVITY]
+    floor = rp[b, FLOOR]
+    x = ss[b, X]
+    v = ss[b, V]
+    npts = int(rp[b, NPOINTS])
+    # --- observe: slope under the centre of mass, chassis pitch axle to axle
+    segment = _index_right(tdist[b], npts, x)
+    slope = tslope[b, segment if segment < npts - 1 else npts - 2]
+    front = x + ap[b, na - 1, A_OFFSET]
+    rear = x + ap[b, 0, A_OFFSET]
+    pitch = math.atan((_interp(front, tdist[b], telev[b], npts) - _interp(rear, tdist[b], telev[b], npts))
+                      / (front - rear))
+    # --- stops of the speed profile
+    stop_index = int(ss[b, STOP_INDEX])
+    timer = ss[b, STOP_TIMER]
+    hold_speed = rp[b, HOLD]
+    stopping = x >= spos[b, stop_index]
+    if stopping and abs(v) < hold_speed:
+        timer = timer + dt
+    if stopping and timer >= sdur[b, stop_index]:
+        stopping = False
+        stop_index += 1
+        timer = 0.0
+    # --- control: PI with anti-windup, brakes
+    if stopping:
+        target = 0.0
+    else:
+        target = pspeed[b, _index_right(pdist[b], int(rp[b, NPROFILE]), x)]
+    error = target - v
+    u = rp[b, KP] * error + rp[b, KI] * ss[b, INTEGRAL]
+    parking = target <= 0.0 and abs(v) < hold_speed
+    high = error > 0.0
+    low = error < 0.0
+    for w in range(nw):
+        stall = wp[b, w, W_STALL]
+        brake_max = wp[b, w, W_BRAKE]
+        demand = 0.0 if u < 0.0 else (stall if u > stall else u)
+        brake = 0.0 if -u < 0.0 else (brake_max if -u > brake_max else -u)
+        if parking:
+            brake = brake_max
+            demand = 0.0
+        available = _line(stall, omega[b, w], wp[b, w, W_TOP])
+        if stall > 0.0 and not u >= available:
+            high = False
+        if not -u >= brake_max:
+            low = False
+        ch[w, C_DEMAND] = demand
+        ch[w, C_BRAKE] = brake
+    integral_rate = 0.0 if (high or low) else error
+    # --- loads (quasi-static balance, lift-off)
+    fz = weight * math.cos(pitch)
+    moment = -(rp[b, COM_HEIGHT] * ss[b, LONGITUDINAL])
+    axle_loads(fz, moment, ap[b, :, A_OFFSET], ap[b, :, A_STIFFNESS], na, axle_active, axle_load)
+    leading_axle = na - 1 if v >= 0.0 else 0
+    # --- the soil's answer at those loads (eqs. 7-27)
+    nz = int(rp[b, NZONES])
+    total_resistance = 0.0
+    for w in range(nw):
+        a = int(wp[b, w, W_AXLE])
+        load = axle_load[a] / ap[b, a, A_WHEELS]
+        zone = _index_right(zstart[b], nz, x + ap[b, a, A_OFFSET]) if nz > 1 else 0
+        brake_max = wp[b, w, W_BRAKE]
+        fraction = ch[w, C_BRAKE] / brake_max if brake_max > 0.0 else 0.0
+        coefficient = wp[b, w, W_ROLLING] + (wp[b, w, W_BRAKED_ROLLING] - wp[b, w, W_ROLLING]) * fraction
+        leading_w[w] = a == leading_axle
+        z, l, comp, bull, roll, total, h_ideal, most, safe, alpha, n_g = wheel_forces(
+            load, wp[b, w, W_DIAMETER], wp[b, w, W_WIDTH], coefficient, wp[b, w, W_GROUSERS],
+            wp[b, w, W_GROUSER_HEIGHT], leading_w[w], soil[b, zone, S_KC], soil[b, zone, S_KPHI],
+            soil[b, zone, S_N], soil[b, zone, S_C], soil[b, zone, S_PHI], soil[b, zone, S_GAMMA],
+            soil[b, zone, S_K], soil[b, zone, S_NQ], soil[b, zone, S_NC], soil[b, zone, S_NGAMMA],
+            soil[b, zone, S_KCB], soil[b, zone, S_KGAMMA])
+        ch[w, C_LOAD] = load
+        ch[w, C_SINKAGE] = z
+        ch[w, C_COMPRESSION] = comp
+        ch[w, C_BULLDOZING] = bull
+        ch[w, C_ROLLING] = roll
+        ch[w, C_RESISTANCE] = total
+        ch[w, C_MAX_THRUST] = most
+        ch[w, C_SAFE_LOAD] = safe
+        ch[w, C_OVERLOADED] = 1.0 if load > safe else 0.0
+        ch[w, C_IDEAL] = h_ideal
+        ch[w, C_LENGTH] = l
+        ideal[w] = h_ideal
+        length[w] = l
+        shear[w] = soil[b, zone, S_K]
+        radius[w] = 0.5 * wp[b, w, W_DIAMETER]
+        hold[w] = dt * ch[w, C_BRAKE]
+        total_resistance += total
+    gravity_force = weight * math.sin(slope)
+    # --- integrate: backward Euler by semi-smooth Newton (dynamics._implicit_step)
+    v_new = v
+    for w in range(nw):
+        ch[w, C_OMEGA] = omega[b, w]
+        ch[w, C_SLIP] = 0.0   # the previous iterate's slip
+    tol = rp[b, TOL]
+    cap = int(rp[b, CAP])
+    converged = False
+    iterations = 0
+    for it in range(cap):
+        iterations = it + 1
+        lhs_sum = 0.0
+        rhs_sum = 0.0
+        for w in range(nw):
+            r = radius[w]
+            om = ch[w, C_OMEGA]
+            s, ds_du, ds_dv = regularised_slip(v_new, om * r, floor)
+            if it > 0 and s * ch[w, C_SLIP] < 0.0:
+                om = v_new / r
+                ch[w, C_OMEGA] = om
+                s, ds_du, ds_dv = regularised_slip(v_new, om * r, floor)
+            ch[w, C_SLIP] = s
+            l_k = length[w] / shear[w]
+            thrust = ideal[w] * shear_factor(s, length[w], shear[w])
+            slope_h = ideal[w] * shear_factor_slope(abs(s) * length[w] / shear[w]) * l_k
+            aa = slope_h * ds_du * r
+            cc = -slope_h * ds_dv
+            stall = wp[b, w, W_STALL]
+            top = wp[b, w, W_TOP]
+            line = _line(stall, om, top)
+            demand = ch[w, C_DEMAND]
+            g = -stall / top if (line < demand and om > 0.0 and om < top) else 0.0
+            torque = demand if demand <= line else line
+            inertia = wp[b, w, W_INERTIA]
+            dg = inertia + dt * r * aa - dt * g
+            q0 = inertia * omega[b, w] + dt * (torque - g * om) - dt * r * (thrust - aa * om + cc * v_new)
+            q_now = q0 + dt * r * cc * v_new
+            if abs(q_now) > hold[w]:
+                beta = dt * r * cc / dg
+                alpha = (q0 - hold[w] * _sign(q_now)) / dg
+            else:
+                beta = 0.0
+                alpha = 0.0
+            lhs_sum += cc - aa * beta
+            rhs_sum += thrust - aa * om + cc * v_new + aa * alpha
+            q0s[w] = q0
+            diag[w] = dg
+            ch[w, C_P_MOTOR] = cc   # scratch: c of this iterate
+        lhs = m + dt * lhs_sum
+        rhs = m * v + dt * (rhs_sum - gravity_force)
+        excess = abs(rhs) - dt * total_resistance
+        v_next = _sign(rhs) * (excess if excess > 0.0 else 0.0) / lhs
+        change = abs(v_next - v_new)
+        for w in range(nw):
+            r = radius[w]
+            q = q0s[w] + dt * r * ch[w, C_P_MOTOR] * v_next
+            excess = abs(q) - hold[w]
+            om_next = _sign(q) * (excess if excess > 0.0 else 0.0) / diag[w]
+            d = abs(om_next - ch[w, C_OMEGA]) * r
+            if d > change:
+                change = d
+            ch[w, C_OMEGA] = om_next
+        v_new = v_next
+        if change <= tol:
+            converged = True
+            break
+    # --- the new state's forces, torques and regimes
+    thrust_sum = 0.0
+    for w in range(nw):
+        r = radius[w]
+        om = ch[w, C_OMEGA]
+        s, _du, _dv = regularised_slip(v_new, om * r, floor)
+        ch[w, C_SLIP] = s
+        ch[w, C_THRUST] = ideal[w] * shear_factor(s, length[w], shear[w])
+        thrust_sum += ch[w, C_THRUST]
+        line = _line(wp[b, w, W_STALL], om, wp[b, w, W_TOP])
+        demand = ch[w, C_DEMAND]
+        ch[w, C_MOTOR] = demand if demand <= line else line
+        ch[w, C_MOTOR_LIMITED] = 1.0 if (demand > line and wp[b, w, W_STALL] > 0.0) else 0.0
+    moving = v_new > rp[b, MOVING]
+    thrust_wins = thrust_sum > total_resistance + gravity_force
+    for w in range(nw):
+        r = radius[w]
+        om = ch[w, C_OMEGA]
+        motor = ch[w, C_MOTOR]
+        traction = r * ch[w, C_MAX_THRUST]
+        over = motor > (1.0 - REGIME_TOLERANCE) * traction and motor > 0.0
+        propels = motor > ch[w, C_BRAKE] and (moving or thrust_wins)
+        if over:
+            ch[w, C_REGIME] = SLIP if propels else SPIN
+        else:
+            ch[w, C_REGIME] = ROLL if propels else STALL
+        av = abs(v_new)
+        ch[w, C_P_MOTOR] = motor * om
+        p = motor * om
+        ch[w, C_P_BATTERY] = (p if p > 0.0 else 0.0) / wp[b, w, W_EFFICIENCY]
+        ch[w, C_P_SLIP] = ch[w, C_THRUST] * (om * r - v_new)
+        ch[w, C_P_COMPACTION] = ch[w, C_COMPRESSION] * av
+        ch[w, C_P_BULLDOZING] = ch[w, C_BULLDOZING] * av
+        ch[w, C_P_ROLLING] = ch[w, C_ROLLING] * av
+        ch[w, C_P_BRAKE] = ch[w, C_BRAKE] * abs(om)
+    cr[R_SLOPE] = slope
+    cr[R_PITCH] = pitch
+    cr[R_TARGET] = target
+    cr[R_V] = v_new
+    cr[R_X] = x + dt * v_new * math.cos(slope)
+    cr[R_INTEGRAL] = ss[b, INTEGRAL] + dt * integral_rate
+    cr[R_LONGITUDINAL] = m * (v_new - v) / dt + gravity_force
+    cr[R_STOP_INDEX] = stop_index
+    cr[R_STOP_TIMER] = timer
+    cr[R_ITERATIONS] = iterations
+    cr[R_CAPPED] = 0.0 if converged else 1.0
+
+
+@njit(cache=True)
+def _status(cr, ch, nw):
+    """0 if the step's state is finite, else the code of the first non-finite quantity (STATUS_QUANTITY)."""
+    if not math.isfinite(cr[R_V]):
+        return 1
+    for w in range(nw):
+        if not math.isfinite(ch[w, C_OMEGA]):
+            return 2
+    if not math.isfinite(cr[R_X]):
+        return 3
+    for w in range(nw):
+        if not math.isfinite(ch[w, C_LOAD]):
+            return 4
+        if not math.isfinite(ch[w, C_SINKAGE]):
+            return 5
+        if not math.isfinite(ch[w, C_P_BATTERY]):
+            return 6
+    return 0
+
+
+@njit(cache=True)
+def _run_rover(b, k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, spos, sdur, ss, omega, aw,
+               rr, rw):
+    nw = int(rp[b, NWHEELS])
+    na = int(rp[b, NAXLES])
+    dt = rp[b, DT]
+    ch = np.zeros((nw, N_CH))
+    cr = np.zeros(N_CR)
+    axle_load = np.zeros(na)
+    axle_active = np.zeros(na, dtype=np.bool_)
+    q0s = np.zeros(nw)
+    diag = np.zeros(nw)
+    hold = np.zeros(nw)
+    ideal = np.zeros(nw)
+    length = np.zeros(nw)
+    shear = np.zeros(nw)
+    radius = np.zeros(nw)
+    leading_w = np.zeros(nw, dtype=np.bool_)
+    npts = int(rp[b, NPOINTS])
+    record = rp[b, RECORD] > 0.0
+    every = int(rp[b, RECORD_EVERY])
+    last = int(rp[b, NSTEPS])
+    stop = k_end if k_end < last else last
+    k = int(ss[b, STEP])
+    while k < stop and ss[b, ACTIVE] > 0.0:
+        _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, spos, sdur, ss, omega, ch, cr,
+                 axle_load, axle_active, q0s, diag, hold, ideal, length, shear, radius, leading_w)
+        status = _status(cr, ch, nw)
+        if status != 0:
+            ss[b, STATUS] = status
+            ss[b, STATUS_STEP] = k
+            ss[b, ACTIVE] = 0.0
+            ss[b, TERMINATION] = TERM_FAILED
+            break
+        # --- commit the state
+        time = (k + 1) * dt
+        ss[b, X] = cr[R_X]
+        ss[b, V] = cr[R_V]
+        ss[b, INTEGRAL] = cr[R_INTEGRAL]
+        ss[b, LONGITUDINAL] = cr[R_LONGITUDINAL]
+        ss[b, STOP_INDEX] = cr[R_STOP_INDEX]
+        ss[b, STOP_TIMER] = cr[R_STOP_TIMER]
+        ss[b, CAPPED] += cr[R_CAPPED]
+        ss[b, ITERATIONS] += cr[R_ITERATIONS]
+        ss[b, ACTIVE_STEPS] += 1.0
+        ss[b, DURATION] = time
+        # --- bookkeeping
+        spinning = True
+        any_driven = False
+        for w in range(nw):
+            omega[b, w] = ch[w, C_OMEGA]
+            aw[b, w, E_BATTERY] += ch[w, C_P_BATTERY] * dt
+            aw[b, w, E_MOTOR] += ch[w, C_P_MOTOR] * dt
+            aw[b, w, E_SLIP] += ch[w, C_P_SLIP] * dt
+            aw[b, w, E_COMPACTION] += ch[w, C_P_COMPACTION] * dt
+            aw[b, w, E_BULLDOZING] += ch[w, C_P_BULLDOZING] * dt
+            aw[b, w, E_ROLLING] += ch[w, C_P_ROLLING] * dt
+            aw[b, w, E_BRAKE] += ch[w, C_P_BRAKE] * dt
+            aw[b, w, SLIP_SUM] += ch[w, C_SLIP]
+            aw[b, w, OVERLOADED] += ch[w, C_OVERLOADED]
+            if ch[w, C_SINKAGE] > aw[b, w, MAX_SINKAGE]:
+                aw[b, w, MAX_SINKAGE] = ch[w, C_SINKAGE]
+            regime = int(ch[w, C_REGIME])
+            aw[b, w, REG_ROLL + regime] += 1.0
+            if wp[b, w, W_STALL] > 0.0:
+                any_driven = True
+                aw[b, w, DRIVEN_STEPS] += 1.0
+                aw[b, w, MOTOR_LIMITED] += ch[w, C_MOTOR_LIMITED]
+                if regime != SPIN:
+                    spinning = False
+        if record and k % every == 0:
+            row = k // every
+            energy = 0.0
+            for w in range(nw):
+                energy += aw[b, w, E_BATTERY]
+            rr[b, row, 0] = time
+            rr[b, row, 1] = ss[b, X]
+            rr[b, row, 2] = _interp(ss[b, X], tdist[b], telev[b], npts)
+            rr[b, row, 3] = ss[b, V]
+            rr[b, row, 4] = cr[R_TARGET]
+            rr[b, row, 5] = cr[R_SLOPE]
+            rr[b, row, 6] = energy
+            for w in range(nw):
+                rw[b, row, w, 0] = ch[w, C_LOAD]
+                rw[b, row, w, 1] = ch[w, C_SINKAGE]
+                rw[b, row, w, 2] = ch[w, C_SLIP]
+                rw[b, row, w, 3] = ch[w, C_THRUST]
+                rw[b, row, w, 4] = ch[w, C_RESISTANCE]
+                rw[b, row, w, 5] = ch[w, C_MOTOR]
+                rw[b, row, w, 6] = ch[w, C_BRAKE]
+                rw[b, row, w, 7] = ch[w, C_OMEGA]
+                rw[b, row, w, 8] = ch[w, C_REGIME]
+        # --- events
+        k += 1
+        ss[b, STEP] = k
+        if any_driven and spinning and abs(ss[b, V]) < rp[b, STUCK_SPEED]:
+            ss[b, STUCK_FOR] += dt
+        else:
+            ss[b, STUCK_FOR] = 0.0
+        if ss[b, X] >= rp[b, END]:
+            ss[b, TERMINATION] = TERM_COMPLETED
+            ss[b, ACTIVE] = 0.0
+        elif ss[b, STUCK_FOR] >= rp[b, STUCK_TIME] - 1e-9:
+            ss[b, TERMINATION] = TERM_STUCK
+            ss[b, STUCK_POSITION] = ss[b, X]
+            ss[b, ACTIVE] = 0.0
+    if k >= last:
+        ss[b, ACTIVE] = 0.0
+
+
+@njit(cache=True, parallel=True)
+def run_chunk(k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, spos, sdur, ss, omega, aw,
+              rr, rw):
+    """Advance every active rover up to step ``k_end`` (or its end); the batch's rovers in parallel."""
+    for b in prange(rp.shape[0]):
+        _run_rover(b, k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, spos, sdur, ss, omega,
+                   aw, rr, rw)
+
+
+@njit(cache=True)
+def step_once(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, spos, sdur, ss, omega):
+    """One step of rover b without committing it: (wheel channels (W, N_CH), rover channels (N_CR,)).
+
+    For tests: the kernel's step against the numpy reference step from the same state.
+    """
+    nw = int(rp[b, NWHEELS])
+    na = int(rp[b, NAXLES])
+    ch = np.zeros((nw, N_CH))
+    cr = np.zeros(N_CR)
+    _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, spos, sdur, ss, omega, ch, cr,
+             np.zeros(na), np.zeros(na, dtype=np.bool_), np.zeros(nw), np.zeros(nw), np.zeros(nw), np.zeros(nw),
+             np.zeros(nw), np.zeros(nw), np.zeros(nw), np.zeros(nw, dtype=np.bool_))
+    return ch, cr
