@@ -9,7 +9,7 @@ from .contact import ContactState, WheelSoilContact
 from .errors import ConfigError, ParameterError, SimulationError, TerramechError
 from .formulas import slip_ratio
 from .resistance import WheelForces, WheelResistance
-from .run import run_scenario
+from .run import run_batch, run_scenario
 from .sim.results import RunResult, load_result
 from .soil import SoilParameter, soil_presets
 from .wheel import WheelParameter
@@ -31,6 +31,7 @@ __all__ = [
     "formulas",
     "sim",
     "load_result",
+    "run_batch",
     "run_scenario",
     "slip_ratio",
     "soil_presets",

@@ -7,7 +7,8 @@ import math
 
 import numpy as np
 
-__all__ = ["TerramechError", "ParameterError", "ConfigError", "SimulationError", "suggest", "check_range", "check_finite"]
+__all__ = ["TerramechError", "ParameterError", "ConfigError", "SimulationError", "suggest", "check_range",
+           "check_finite"]
 
 
 class TerramechError(Exception):

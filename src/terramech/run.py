@@ -7,7 +7,7 @@ from pathlib import Path
 from .sim.results import check_replaceable, load_result, write_run
 from .sim.simulation import simulate
 
-__all__ = ["run_scenario", "load_result"]
+__all__ = ["run_scenario", "run_batch", "load_result"]
 
 DEFAULT_SCENARIO = "apollo15-traverse"
 
@@ -41,6 +41,7 @@ def run_scenario(scenario: str = DEFAULT_SCENARIO, overrides=(), out=None, *, pr
     if out is not None:
         check_replaceable(Path(out))  # before the run, not after it
     result = simulate(model, settings, progress=progress)
+    result.names = [label]
     summary = result.summary[0]
     notes = []
     written = None
@@ -49,3 +50,92 @@ def run_scenario(scenario: str = DEFAULT_SCENARIO, overrides=(), out=None, *, pr
                                    scenario_name=config.scenario.name)
     return {"summary": summary, "result": result, "config": config, "label": label, "out": written,
             "notes": notes}
+
+
+def run_batch(runs, *, record=False, progress=None) -> list[dict]:
+    """Run many scenarios at once in the compiled core; each gets exactly the result it gets alone.
+
+    Every parameter may differ from run to run: rover, wheels, axles, drive, brakes,
+    controller, speed profile and stops, terrain and soil zones, limits.  Runs that
+    cannot share one kernel call (a different time step or wheel count) are grouped
+    and each group is one call; within a call every rover runs its own loop on its own
+    parameters, so nothing is shared or merged.
+
+    Parameters
+    ----------
+    runs : iterable
+        Each a ``(scenario, overrides)`` pair (a built-in name, a TOML file or a results
+        directory, and a list of ``KEY=VALUE`` strings as ``--set`` takes), a scenario
+        name or path alone, or a validated :class:`terramech.config.ScenarioConfig`.
+    record : bool
+        Keep each run's timeseries (at its ``simulation.record_every``); off by default,
+        since a large batch's summaries are usually what is wanted.
+    progress : callable, optional
+        Called with the fraction of the batch done (by rover and path).
+
+    Returns
+    -------
+    list of dict
+        In the order given: ``summary`` (the keys of ``summary.json``), ``config``,
+        ``label``, and ``result``, a one-rover :class:`~terramech.sim.BatchResult`
+        (its ``timeseries`` empty unless ``record``).
+    """
+    from .config import ScenarioConfig, batch_model, load_scenario, validate
+    from .errors import ConfigError
+    from .sim.batch import concat, pack, run_packed, step_count, summarise, timeseries
+    from .sim.simulation import ROVER_CHANNELS, WHEEL_CHANNELS, BatchResult, _check_recording_size
+
+    resolved = []
+    for i, run in enumerate(runs):
+        if isinstance(run, ScenarioConfig):
+            config, label = run, run.scenario.name
+        elif isinstance(run, dict):
+            config, label = validate(run, f"run {i}"), f"run {i}"
+        elif isinstance(run, (str, Path)):
+            config, label = load_scenario(str(run))
+        else:
+            try:
+                scenario, overrides = run
+            except (TypeError, ValueError):
+                raise ConfigError([f"run {i}: expected (scenario, overrides), a scenario name or a ScenarioConfig, "
+                                   f"not {type(run).__name__}"], source="run_batch") from None
+            if isinstance(overrides, str):
+                raise ConfigError([f"run {i}: overrides must be a list of KEY=VALUE strings, not one string "
+                                   f"({overrides!r}); write [{overrides!r}]"], source="run_batch")
+            config, label = load_scenario(str(scenario), list(overrides))
+        model, settings = batch_model([config], label)
+        if not record:
+            from dataclasses import replace
+
+            settings = replace(settings, record=False)
+        model.names = [f"run {i} ({label})"]
+        resolved.append((config, label, model, settings))
+    if record:
+        rows = sum(-(-step_count(s.time_limit, s.time_step) // s.record_every) for *_, s in resolved)
+        wheels = max((m.wheel.diameter.shape[1] for _, _, m, _ in resolved), default=0)
+        _check_recording_size(rows, 1, wheels)
+    groups: dict = {}
+    for i, (_, _, model, settings) in enumerate(resolved):
+        groups.setdefault((settings.time_step, model.wheel.diameter.shape[1]), []).append(i)
+    out: list = [None] * len(resolved)
+    done = 0
+    for members in groups.values():
+        packed = concat(pack(resolved[i][2], resolved[i][3]) for i in members)
+        report = None if progress is None else _share(progress, done, len(members), len(resolved))
+        ss, omega, aw, records = run_packed(packed, progress=report)
+        summaries = summarise(packed, ss, omega, aw)
+        for j, i in enumerate(members):
+            config, label, model, settings = resolved[i]
+            series = timeseries(packed, records, j) if record else {}
+            result = BatchResult(names=[label], wheel_names=list(model.wheel_names),
+                                 termination=[summaries[j]["termination"]], summary=[summaries[j]],
+                                 timeseries=series, units={**ROVER_CHANNELS, **WHEEL_CHANNELS},
+                                 terrain=model.terrain)
+            out[i] = {"summary": summaries[j], "config": config, "label": label, "result": result}
+        done += len(members)
+    return out
+
+
+def _share(progress, offset: int, size: int, total: int):
+    """A progress callback for one group of a batch: its fraction, scaled to the group's share."""
+    return lambda fraction: progress((offset + size * fraction) / total)

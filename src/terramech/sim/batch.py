@@ -196,9 +196,10 @@ def run_packed(packed: Packed, *, progress=None, chunk_work: float = 4e5):
     end = rp[:, k.END]
     done_steps = 0
     total = int(steps.max()) if b else 0
+    kernel = k.run_chunk if parallel_worthwhile(b) else k.run_serial
     while done_steps < total:
         done_steps = min(done_steps + chunk, total)
-        k.run_chunk(done_steps, *packed.arrays(), ss, omega, aw, rr, rw)
+        kernel(done_steps, *packed.arrays(), ss, omega, aw, rr, rw)
         _raise_failures(packed, ss)
         running = ss[:, k.ACTIVE] > 0.0
         if progress is not None:
@@ -208,6 +209,17 @@ def run_packed(packed: Packed, *, progress=None, chunk_work: float = 4e5):
             break
     recorded = np.where(recording, np.minimum(rows, (ss[:, k.STEP].astype(np.int64) + every - 1) // every), 0)
     return ss, omega, aw, (rr, rw, recorded)
+
+
+PARALLEL_FROM = 8
+"""Batches of at least this many rovers run in parallel (``prange`` over rovers) when numba has threads."""
+
+
+def parallel_worthwhile(rovers: int) -> bool:
+    """Whether a batch of ``rovers`` runs on numba's threads (smaller ones run serially)."""
+    import numba
+
+    return rovers >= PARALLEL_FROM and numba.get_num_threads() > 1
 
 
 def _driven_fraction(ss, end) -> float:

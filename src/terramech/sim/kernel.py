@@ -25,7 +25,7 @@ from numba import njit, prange
 
 from .torques import REGIME_TOLERANCE
 
-__all__ = ["run_chunk", "step_once", "wheel_forces", "shear_factor", "regularised_slip", "axle_loads",
+__all__ = ["run_chunk", "run_serial", "step_once", "wheel_forces", "shear_factor", "regularised_slip", "axle_loads",
            "STATUS_QUANTITY", "REGIME_TOLERANCE"]
 
 # --- per-rover parameters RP[b, :]
@@ -78,7 +78,7 @@ _SLOPE_SERIES_BELOW = 0.05
 # --------------------------------------------------------------------------- the wheel model (eqs. 7-27)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _sign(x):
     return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else x * 0.0)
 
@@ -170,7 +170,7 @@ def regularised_slip(speed, circumferential_speed, floor):
     return s, ds_du, ds_dv
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _line(stall, omega, top):
     """The drive's torque-speed line at the wheel (control.available_torque)."""
     f = 1.0 - omega / top
@@ -222,7 +222,7 @@ def axle_loads(fz, moment, axle_offset, axle_stiffness, n_axles, active, loads):
             loads[a] = 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _index_right(values, count, x):
     """searchsorted(values[:count], x, side='right') - 1, clipped to [0, count - 1]."""
     lo, hi = 0, count
@@ -236,7 +236,7 @@ def _index_right(values, count, x):
     return 0 if i < 0 else (count - 1 if i > count - 1 else i)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _interp(x, xs, ys, count):
     """np.interp(x, xs[:count], ys[:count]): linear, clamped at the ends."""
     if x <= xs[0]:
@@ -555,7 +555,7 @@ def _run_rover(b, k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, 
                 aw[b, w, MOTOR_LIMITED] += ch[w, C_MOTOR_LIMITED]
                 if regime != SPIN:
                     spinning = False
-        if record and k % every == 0:
+        if record and k % every == 0 and k // every < rr.shape[1]:
             row = k // every
             energy = 0.0
             for w in range(nw):
@@ -593,6 +593,19 @@ def _run_rover(b, k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, 
             ss[b, ACTIVE] = 0.0
     if k >= last:
         ss[b, ACTIVE] = 0.0
+
+
+@njit(cache=True, nogil=True)
+def run_serial(k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, spos, sdur, ss, omega, aw,
+               rr, rw):
+    """As :func:`run_chunk`, one rover after the other: for single runs and small batches.
+
+    Compiling the parallel loop costs several times the serial kernel's compile; a run of
+    one rover has nothing to share out, so it never pays for it.
+    """
+    for b in range(rp.shape[0]):
+        _run_rover(b, k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, spos, sdur, ss, omega,
+                   aw, rr, rw)
 
 
 @njit(cache=True, parallel=True)
