@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import re
-from functools import cache
+from functools import cache, lru_cache
 
 from .errors import ParameterError
 
@@ -90,7 +90,10 @@ def to_si(value, unit: str, *, field: str = "value", where: str = "") -> float:
     return magnitude
 
 
+@lru_cache(maxsize=16384)
 def _parse(text: str, unit: str, dimensionless: bool, field: str, prefix: str) -> float:
+    """The magnitude of ``text`` in ``unit``; memoised (a batch of runs repeats the same strings, and pint's
+    parser takes about a millisecond a value).  Errors are raised, never cached."""
     import pint
 
     unreadable = ParameterError(
