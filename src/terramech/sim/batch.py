@@ -111,8 +111,13 @@ def pack(model, settings) -> Packed:
     wp[:, :, k.W_EFFICIENCY] = model.efficiency
     wp[:, :, k.W_BRAKE] = model.brake_torque
     wp[:, :, k.W_AXLE] = model.wheel_axle[None, :]
+    _group_identical_wheels(wp)
     slopes = np.append(terrain.segment_slope, terrain.segment_slope[-1])  # one per point: the last repeats
     soil = np.stack([terrain.soil_table[name] for name in SOIL_FIELDS], axis=1)  # (Z, 12)
+    phi = terrain.soil_table["friction_angle"]
+    trig = np.array([[math.tan(p), math.tan(0.25 * math.pi - 0.5 * p), math.tan(0.25 * math.pi + 0.5 * p)]
+                     for p in phi])          # math.tan: the kernel's libm, bit for bit
+    soil = np.concatenate([soil, trig], axis=1)
     return Packed(
         rp=rp, ap=ap, wp=wp,
         tdist=np.tile(terrain.distance, (b, 1)), telev=np.tile(terrain.elevation, (b, 1)),
@@ -124,6 +129,21 @@ def pack(model, settings) -> Packed:
         names=list(model.names), wheel_names=[list(model.wheel_names)] * b, terrains=[terrain] * b,
         masses=np.asarray(model.mass, dtype=float), inertia=np.asarray(model.inertia, dtype=float),
     )
+
+
+def _group_identical_wheels(wp) -> None:
+    """Mark groups of identical wheels on one axle (W_LEAD, W_COUNT): the kernel computes each group once.
+
+    Wheels on one axle stand on the same soil at the same load; with the same parameters
+    they are in the same state at every step, so the left wheel's answer is the right's.
+    """
+    b, w, _ = wp.shape
+    for i in range(b):
+        for j in range(w):
+            lead = next(m for m in range(j + 1) if np.array_equal(wp[i, m, :k.W_LEAD], wp[i, j, :k.W_LEAD]))
+            wp[i, j, k.W_LEAD] = lead
+        for j in range(w):
+            wp[i, j, k.W_COUNT] = float(np.sum(wp[i, :, k.W_LEAD] == j)) if wp[i, j, k.W_LEAD] == j else 0.0
 
 
 def _pad(arrays, fill_last: bool):

@@ -37,11 +37,16 @@ A_OFFSET, A_STIFFNESS, A_WHEELS = range(3)
 N_AP = 3
 # --- per-wheel WP[b, w, :]
 W_DIAMETER, W_WIDTH, W_ROLLING, W_BRAKED_ROLLING, W_GROUSERS, W_GROUSER_HEIGHT, W_INERTIA, W_STALL, W_TOP, \
-    W_EFFICIENCY, W_BRAKE, W_AXLE = range(12)
-N_WP = 12
+    W_EFFICIENCY, W_BRAKE, W_AXLE, W_LEAD, W_COUNT = range(14)
+N_WP = 14
+# W_LEAD: index of the first wheel of this wheel's group (identical wheels on one axle: one left/right pair
+# is computed once); W_COUNT: wheels in the group (on the lead wheel, 0 on the others)
 # --- soil table ST[b, zone, :], the order of terrain.SOIL_FIELDS
 S_KC, S_KPHI, S_N, S_C, S_PHI, S_GAMMA, S_K, S_NQ, S_NC, S_NGAMMA, S_KCB, S_KGAMMA = range(12)
-N_SOIL = 12
+# ... then the soil's constant trigonometry, computed once per zone: tan(phi), tan(pi/4 - phi/2) (eq. 19),
+# tan(pi/4 + phi/2) (eq. 17)
+S_TAN_PHI, S_TAN_RUPTURE, S_TAN_PASSIVE = range(12, 15)
+N_SOIL = 15
 # --- rover state SS[b, :]
 X, V, INTEGRAL, LONGITUDINAL, STOP_INDEX, STOP_TIMER, STUCK_FOR, STEP, ACTIVE, TERMINATION, DURATION, \
     STUCK_POSITION, ELEVATION0, STATUS, ACTIVE_STEPS, CAPPED, STATUS_STEP, ITERATIONS = range(18)
@@ -111,6 +116,17 @@ def wheel_forces(normal_load, diameter, width, rolling_coefficient, grouser_coun
     Returns (sinkage, contact_length, compression, bulldozing, rolling, total_resistance,
     ideal_tractive_force, max_tractive_force, safe_load, contact_angle, grousers_in_contact).
     """
+    return _wheel_forces(normal_load, diameter, width, rolling_coefficient, grouser_count, grouser_height, leading,
+                         k_c, k_phi, n, cohesion, friction_angle, unit_weight, shear_modulus, N_q, N_c, N_gamma,
+                         K_c, K_gamma, math.tan(friction_angle), math.tan(0.25 * math.pi - 0.5 * friction_angle),
+                         math.tan(0.25 * math.pi + 0.5 * friction_angle))
+
+
+@njit(cache=True)
+def _wheel_forces(normal_load, diameter, width, rolling_coefficient, grouser_count, grouser_height, leading,
+                  k_c, k_phi, n, cohesion, friction_angle, unit_weight, shear_modulus, N_q, N_c, N_gamma, K_c,
+                  K_gamma, tan_phi, tan_rupture, tan_passive):
+    """:func:`wheel_forces` with the soil's constant tangents given (the kernel computes them once a zone)."""
     load = normal_load if normal_load >= 0.0 else 0.0
     # eq. (8)
     base = 3.0 * load / ((3.0 - n) * (k_c + width * k_phi) * math.sqrt(diameter))
@@ -125,7 +141,7 @@ def wheel_forces(normal_load, diameter, width, rolling_coefficient, grouser_coun
     bearing = cohesion * N_c + unit_weight * (z * N_q + 0.5 * width * N_gamma)
     safe = area * bearing
     # eq. (19)
-    t = math.tan(0.25 * math.pi - 0.5 * friction_angle)
+    t = tan_rupture
     zz = z if z >= 0.0 else 0.0
     l0 = zz * t * t
     # eq. (27)
@@ -135,11 +151,10 @@ def wheel_forces(normal_load, diameter, width, rolling_coefficient, grouser_coun
     compression = (k_c + width * k_phi) * zz ** n1 / n1
     # eq. (17), leading wheels only
     if leading:
-        tan_phi = math.tan(friction_angle)
         wedge = 0.5 * width * (1.0 + tan_phi / math.tan(alpha)) if alpha > 0.0 else 0.0 * alpha
         front = wedge * (2.0 * zz * cohesion * K_c + unit_weight * zz * zz * K_gamma)
         bulldozing = (front + l0 * l0 * l0 * unit_weight / 3.0 * (0.5 * math.pi - friction_angle)
-                      + cohesion * l0 * l0 * (1.0 + math.tan(0.25 * math.pi + 0.5 * friction_angle)))
+                      + cohesion * l0 * l0 * (1.0 + tan_passive))
     else:
         bulldozing = 0.0 * z
     # eq. (15)
@@ -149,9 +164,9 @@ def wheel_forces(normal_load, diameter, width, rolling_coefficient, grouser_coun
     if grouser_height > 0.0:
         h_ratio = grouser_height / width
         side = 0.64 * h_ratio * math.atan2(width, grouser_height)
-        ideal = area * cohesion * (1.0 + 2.0 * h_ratio * n_g) + load * math.tan(friction_angle) * (1.0 + side)
+        ideal = area * cohesion * (1.0 + 2.0 * h_ratio * n_g) + load * tan_phi * (1.0 + side)
     else:
-        ideal = area * cohesion + load * math.tan(friction_angle)
+        ideal = area * cohesion + load * tan_phi
     most = ideal * shear_factor(1.0, length, shear_modulus)
     return z, length, compression, bulldozing, rolling, total, ideal, most, safe, alpha, n_g
 
@@ -256,7 +271,9 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
              axle_load, axle_active, q0s, diag, hold, ideal, length, shear, radius, leading_w):
     """One step of rover b from (ss[b], omega[b]); channels into ch (W, N_CH) and cr (N_CR,).
 
-    Does not change ss or omega: the caller commits cr's new state.
+    Does not change ss or omega: the caller commits cr's new state.  Each group of
+    identical wheels (W_LEAD, W_COUNT) is computed once, on its lead wheel, and counted
+    W_COUNT times in the chassis sums; the others copy its channels at the end.
     """
     nw = int(rp[b, NWHEELS])
     na = int(rp[b, NAXLES])
@@ -296,6 +313,8 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
     high = error > 0.0
     low = error < 0.0
     for w in range(nw):
+        if wp[b, w, W_COUNT] == 0.0:
+            continue
         stall = wp[b, w, W_STALL]
         brake_max = wp[b, w, W_BRAKE]
         demand = 0.0 if u < 0.0 else (stall if u > stall else u)
@@ -320,6 +339,9 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
     nz = int(rp[b, NZONES])
     total_resistance = 0.0
     for w in range(nw):
+        count = wp[b, w, W_COUNT]
+        if count == 0.0:
+            continue
         a = int(wp[b, w, W_AXLE])
         load = axle_load[a] / ap[b, a, A_WHEELS]
         zone = _index_right(zstart[b], nz, x + ap[b, a, A_OFFSET]) if nz > 1 else 0
@@ -327,12 +349,13 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
         fraction = ch[w, C_BRAKE] / brake_max if brake_max > 0.0 else 0.0
         coefficient = wp[b, w, W_ROLLING] + (wp[b, w, W_BRAKED_ROLLING] - wp[b, w, W_ROLLING]) * fraction
         leading_w[w] = a == leading_axle
-        z, l, comp, bull, roll, total, h_ideal, most, safe, alpha, n_g = wheel_forces(
+        z, l, comp, bull, roll, total, h_ideal, most, safe, alpha, n_g = _wheel_forces(
             load, wp[b, w, W_DIAMETER], wp[b, w, W_WIDTH], coefficient, wp[b, w, W_GROUSERS],
             wp[b, w, W_GROUSER_HEIGHT], leading_w[w], soil[b, zone, S_KC], soil[b, zone, S_KPHI],
             soil[b, zone, S_N], soil[b, zone, S_C], soil[b, zone, S_PHI], soil[b, zone, S_GAMMA],
             soil[b, zone, S_K], soil[b, zone, S_NQ], soil[b, zone, S_NC], soil[b, zone, S_NGAMMA],
-            soil[b, zone, S_KCB], soil[b, zone, S_KGAMMA])
+            soil[b, zone, S_KCB], soil[b, zone, S_KGAMMA], soil[b, zone, S_TAN_PHI], soil[b, zone, S_TAN_RUPTURE],
+            soil[b, zone, S_TAN_PASSIVE])
         ch[w, C_LOAD] = load
         ch[w, C_SINKAGE] = z
         ch[w, C_COMPRESSION] = comp
@@ -349,7 +372,7 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
         shear[w] = soil[b, zone, S_K]
         radius[w] = 0.5 * wp[b, w, W_DIAMETER]
         hold[w] = dt * ch[w, C_BRAKE]
-        total_resistance += total
+        total_resistance += count * total
     gravity_force = weight * math.sin(slope)
     # --- integrate: backward Euler by semi-smooth Newton (dynamics._implicit_step)
     v_new = v
@@ -365,6 +388,9 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
         lhs_sum = 0.0
         rhs_sum = 0.0
         for w in range(nw):
+            count = wp[b, w, W_COUNT]
+            if count == 0.0:
+                continue
             r = radius[w]
             om = ch[w, C_OMEGA]
             s, ds_du, ds_dv = regularised_slip(v_new, om * r, floor)
@@ -373,9 +399,20 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
                 ch[w, C_OMEGA] = om
                 s, ds_du, ds_dv = regularised_slip(v_new, om * r, floor)
             ch[w, C_SLIP] = s
-            l_k = length[w] / shear[w]
-            thrust = ideal[w] * shear_factor(s, length[w], shear[w])
-            slope_h = ideal[w] * shear_factor_slope(abs(s) * length[w] / shear[w]) * l_k
+            # eq. (23)'s bracket and its slope at x = |s| l / K, sharing one expm1
+            xk = abs(s) * length[w] / shear[w]
+            if xk >= _SERIES_BELOW:
+                e = math.expm1(-xk)
+                bracket = 1.0 + e / xk
+            else:
+                e = 0.0
+                bracket = xk * (0.5 - xk * (1.0 / 6.0 - xk * (1.0 / 24.0 - xk * (1.0 / 120.0 - xk / 720.0))))
+            if xk >= _SLOPE_SERIES_BELOW:
+                factor_slope = (-e - xk * math.exp(-xk)) / (xk * xk)
+            else:
+                factor_slope = 0.5 - xk * (1.0 / 3.0 - xk * (1.0 / 8.0 - xk / 30.0))
+            thrust = ideal[w] * (_sign(s) * bracket)
+            slope_h = ideal[w] * factor_slope * (length[w] / shear[w])
             aa = slope_h * ds_du * r
             cc = -slope_h * ds_dv
             stall = wp[b, w, W_STALL]
@@ -394,8 +431,8 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
             else:
                 beta = 0.0
                 alpha = 0.0
-            lhs_sum += cc - aa * beta
-            rhs_sum += thrust - aa * om + cc * v_new + aa * alpha
+            lhs_sum += count * (cc - aa * beta)
+            rhs_sum += count * (thrust - aa * om + cc * v_new + aa * alpha)
             q0s[w] = q0
             diag[w] = dg
             ch[w, C_P_MOTOR] = cc   # scratch: c of this iterate
@@ -405,6 +442,8 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
         v_next = _sign(rhs) * (excess if excess > 0.0 else 0.0) / lhs
         change = abs(v_next - v_new)
         for w in range(nw):
+            if wp[b, w, W_COUNT] == 0.0:
+                continue
             r = radius[w]
             q = q0s[w] + dt * r * ch[w, C_P_MOTOR] * v_next
             excess = abs(q) - hold[w]
@@ -420,19 +459,25 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
     # --- the new state's forces, torques and regimes
     thrust_sum = 0.0
     for w in range(nw):
+        count = wp[b, w, W_COUNT]
+        if count == 0.0:
+            continue
         r = radius[w]
         om = ch[w, C_OMEGA]
         s, _du, _dv = regularised_slip(v_new, om * r, floor)
         ch[w, C_SLIP] = s
         ch[w, C_THRUST] = ideal[w] * shear_factor(s, length[w], shear[w])
-        thrust_sum += ch[w, C_THRUST]
+        thrust_sum += count * ch[w, C_THRUST]
         line = _line(wp[b, w, W_STALL], om, wp[b, w, W_TOP])
         demand = ch[w, C_DEMAND]
         ch[w, C_MOTOR] = demand if demand <= line else line
         ch[w, C_MOTOR_LIMITED] = 1.0 if (demand > line and wp[b, w, W_STALL] > 0.0) else 0.0
     moving = v_new > rp[b, MOVING]
     thrust_wins = thrust_sum > total_resistance + gravity_force
+    av = abs(v_new)
     for w in range(nw):
+        if wp[b, w, W_COUNT] == 0.0:
+            continue
         r = radius[w]
         om = ch[w, C_OMEGA]
         motor = ch[w, C_MOTOR]
@@ -443,15 +488,19 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
             ch[w, C_REGIME] = SLIP if propels else SPIN
         else:
             ch[w, C_REGIME] = ROLL if propels else STALL
-        av = abs(v_new)
-        ch[w, C_P_MOTOR] = motor * om
         p = motor * om
+        ch[w, C_P_MOTOR] = p
         ch[w, C_P_BATTERY] = (p if p > 0.0 else 0.0) / wp[b, w, W_EFFICIENCY]
         ch[w, C_P_SLIP] = ch[w, C_THRUST] * (om * r - v_new)
         ch[w, C_P_COMPACTION] = ch[w, C_COMPRESSION] * av
         ch[w, C_P_BULLDOZING] = ch[w, C_BULLDOZING] * av
         ch[w, C_P_ROLLING] = ch[w, C_ROLLING] * av
         ch[w, C_P_BRAKE] = ch[w, C_BRAKE] * abs(om)
+    for w in range(nw):   # the other wheels of each group: the lead wheel's channels
+        lead = int(wp[b, w, W_LEAD])
+        if lead != w:
+            for c in range(N_CH):
+                ch[w, c] = ch[lead, c]
     cr[R_SLOPE] = slope
     cr[R_PITCH] = pitch
     cr[R_TARGET] = target
