@@ -14,6 +14,8 @@ every value in SI with its unit), which reproduces the run exactly.
 
 from __future__ import annotations
 
+import copy
+import functools
 import math
 import tomllib
 from importlib import resources
@@ -275,6 +277,11 @@ class ScenarioConfig(_Section):
 
 def builtin_scenarios() -> dict[str, Path]:
     """Built-in scenario names and their TOML files."""
+    return dict(_builtin_scenarios())
+
+
+@functools.cache
+def _builtin_scenarios() -> dict[str, Path]:
     folder = resources.files("terramech.data") / "scenarios"
     return {Path(p.name).stem: Path(str(p)) for p in sorted(folder.iterdir(), key=lambda p: p.name)
             if p.name.endswith(".toml")}
@@ -344,13 +351,25 @@ def load_scenario(name_or_path: str, overrides: list[str] = ()) -> tuple[Scenari
     path = scenario_path(name_or_path)
     label = path.name if path.parent.name == "scenarios" else str(path)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        data = copy.deepcopy(_parsed_toml(path, *_stamp(path)))
     except tomllib.TOMLDecodeError as error:
         raise ConfigError([f"not valid TOML: {error}"], source=label) from None
     except OSError as error:
         raise ConfigError([f"cannot read: {error.strerror}"], source=label) from None
     data = apply_overrides(data, list(overrides), source=label)
     return validate(data, label), label
+
+
+def _stamp(path: Path) -> tuple:
+    """What identifies a file's content for the parse cache: modification time and size."""
+    stat = path.stat()
+    return stat.st_mtime_ns, stat.st_size
+
+
+@functools.lru_cache(maxsize=64)
+def _parsed_toml(path: Path, mtime_ns: int, size: int) -> dict:
+    """The parsed TOML of ``path`` (cached by content stamp: a batch reads one scenario a thousand times)."""
+    return tomllib.loads(path.read_text(encoding="utf-8"))
 
 
 def validate(data: dict, label: str = "config") -> ScenarioConfig:

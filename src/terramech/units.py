@@ -80,7 +80,9 @@ def to_si(value, unit: str, *, field: str = "value", where: str = "") -> float:
                 field=field, value=value)
         magnitude = float(value)
     elif isinstance(value, str):
-        magnitude = _parse(value, unit, dimensionless, field, prefix)
+        magnitude = _in_unit_itself(value, unit)
+        if magnitude is None:
+            magnitude = _parse(value, unit, dimensionless, field, prefix)
     else:
         raise ParameterError(
             f"{prefix}{field} = {value!r} must be a number or a quantity string such as \"2 cm\"",
@@ -88,6 +90,21 @@ def to_si(value, unit: str, *, field: str = "value", where: str = "") -> float:
     if not math.isfinite(magnitude):
         raise ParameterError(f"{prefix}{field} = {value!r} is not a finite number", field=field, value=value)
     return magnitude
+
+
+_PLAIN = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s+(\S+)\s*")
+
+
+def _in_unit_itself(text: str, unit: str):
+    """``float`` of ``"653.2 kg"`` when its unit is written exactly as ``unit`` (``"kg"``, ``"m/s"``), else None.
+
+    No conversion happens, so nothing can differ from pint's answer; it spares a batch of
+    thousands of runs pint's parser for values that need none.
+    """
+    match = _PLAIN.fullmatch(text)
+    if match is None or match.group(2) != unit or not unit:
+        return None
+    return float(match.group(1))
 
 
 @lru_cache(maxsize=16384)
