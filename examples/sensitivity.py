@@ -1,16 +1,18 @@
 """Sensitivity of the default scenario to the rover values that are estimates, not public facts.
 
-Runs the apollo15-traverse scenario as one batch: the nominal rover and each estimated
-value at half and at one and a half times its nominal value (an efficiency at most 1), and prints energy per
-distance, duration and mean slip relative to the nominal run.
+Runs the apollo15-traverse scenario as one batch (``terramech.run_batch``): the nominal
+rover, each estimated value at half and at one and a half times its nominal value (an
+efficiency at most 1), and the soil's friction angle at the ends of the paper's range
+of 30 to 40 degrees; prints energy per distance, duration and mean slip relative to the
+nominal run.  Every run of a batch gets exactly the result it would get alone, whatever
+differs between them (rover, soil, terrain, speed profile).
 
     python examples/sensitivity.py
 """
 
 from __future__ import annotations
 
-from terramech.config import batch_model, load_scenario
-from terramech.sim import simulate
+import terramech as tm
 
 NOMINAL = {
     "rover.com_height": ("0.55", "m"),
@@ -30,22 +32,24 @@ def cases():
                 scaled = min(scaled, 1.0)   # an efficiency cannot pass 1
             text = f'"{scaled:g} {unit}"' if unit else f"{scaled:g}"
             yield f"{key} = {text.strip(chr(34))}", [f"{key}={text}"]
+    for phi in (30, 40):
+        yield f"soil friction_angle = {phi} deg", [
+            f'terrain.soil=[{{start="0 m", preset="lunar-white-paper", friction_angle="{phi} deg"}}]']
 
 
 def main():
-    labels, configs = [], []
+    labels, runs = [], []
     for label, overrides in cases():
         labels.append(label)
-        configs.append(load_scenario("apollo15-traverse", overrides + ["simulation.record_every=100"])[0])
-    model, settings = batch_model(configs)
-    result = simulate(model, settings)
-    base = result.summary[0]
-    print(f"{'case':40s} {'termination':12s} {'E/d [J/m]':>10s} {'dE/d':>8s} {'duration [s]':>13s} "
+        runs.append(("apollo15-traverse", overrides))
+    summaries = [run["summary"] for run in tm.run_batch(runs)]
+    base = summaries[0]
+    print(f"{'case':42s} {'termination':12s} {'E/d [J/m]':>10s} {'dE/d':>8s} {'duration [s]':>13s} "
           f"{'d dur':>8s} {'mean slip':>9s}")
-    for label, s in zip(labels, result.summary):
+    for label, s in zip(labels, summaries):
         de = s["energy_per_distance"] / base["energy_per_distance"] - 1.0
         dd = s["duration"] / base["duration"] - 1.0
-        print(f"{label:40s} {s['termination']:12s} {s['energy_per_distance']:10.1f} {100 * de:+7.1f}% "
+        print(f"{label:42s} {s['termination']:12s} {s['energy_per_distance']:10.1f} {100 * de:+7.1f}% "
               f"{s['duration']:13.1f} {100 * dd:+7.1f}% {s['mean_slip']:9.3f}")
 
 

@@ -1,0 +1,21 @@
+"""The example scripts run and print what they say they print."""
+
+from __future__ import annotations
+
+import runpy
+from pathlib import Path
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+def test_sensitivity_example_runs_every_case_as_one_batch(capsys):
+    runpy.run_path(str(EXAMPLES / "sensitivity.py"), run_name="__main__")
+    lines = capsys.readouterr().out.strip().splitlines()
+    header, rows = lines[0], lines[1:]
+    assert header.split()[:2] == ["case", "termination"]
+    assert len(rows) == 1 + 5 * 2 + 2               # nominal, five estimates at 0.5x and 1.5x, two soils
+    assert rows[0].split()[:2] == ["nominal", "completed"] and "+0.0%" in rows[0]
+    # efficiency enters the battery energy only as 1 / efficiency: half of 0.75 doubles the energy exactly
+    # (+100.0 %), and 1.0 saves a quarter (-25.0 %), whatever the rest of the model does
+    efficiency = {row.split("=")[1].split()[0]: row for row in rows if "efficiency" in row}
+    assert "+100.0%" in efficiency["0.375"] and "-25.0%" in efficiency["1"]
