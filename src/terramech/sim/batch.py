@@ -264,8 +264,8 @@ def _raise_failures(packed: Packed, ss) -> None:
     more = f" ({failed.size - 1} more rovers of the batch failed too)" if failed.size > 1 else ""
     raise SimulationError(
         f"rover {name!r}: the {quantity} became non-finite at step {step + 1} (t = {time:.6g} s); the run "
-        f"was stopped{more}. Check the rover's mass, gravity and the soil's moduli for values far outside "
-        "physical ranges", step=step + 1, time=time, quantity=quantity)
+        f"was stopped{more}; nothing was written. Check rover.mass, rover.gravity and the soil's k_c and k_phi "
+        "for values far outside physical ranges", step=step + 1, time=time, quantity=quantity)
 
 
 def summarise(packed: Packed, ss, omega, aw) -> list[dict]:
