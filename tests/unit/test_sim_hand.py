@@ -1,0 +1,378 @@
+"""Parts of the rover simulator against hand calculations: loads, drives, profile, regimes, terrain, summary.
+
+Fast (the few runs are a second or two of simulated time), so that they also serve
+as the first tests a mutation run tries.  The LRV-class numbers are those of the
+built-in scenarios: m = 697 kg, g = 1.62 m/s^2 (W = 1129.14 N), axles 2.29 m apart with the
+centre of mass 1.143 m ahead of the rear one (offsets -1.143 m and +1.147 m), h = 0.55 m.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import terramech as tm
+from terramech.cli.run import format_summary
+from terramech.sim import (
+    REGIMES,
+    Axle,
+    BatchModel,
+    Controller,
+    Drive,
+    Rover,
+    SimulationSettings,
+    SoilZone,
+    SpeedProfile,
+    Terrain,
+    TorqueBalance,
+    normal_loads,
+    simulate,
+)
+from terramech.sim.control import available_torque
+
+W = 697.0 * 1.62                     # 1129.14 N
+LRV_OFFSETS = np.array([-1.143, 1.147])
+
+
+def lrv_loads(slope, force, height=0.55, offsets=LRV_OFFSETS, stiffness=(1.0, 1.0), per_axle=(2, 2), weight=W):
+    return normal_loads(np.array([weight]), np.array([slope]), np.array([force]), np.asarray(offsets, dtype=float),
+                        np.asarray(stiffness, dtype=float), height, np.array(per_axle))[0]
+
+
+# --------------------------------------------------------------------------- normal loads
+
+
+def test_lrv_on_a_six_degree_climb_at_steady_speed():
+    # F = W sin(6 deg) = 1129.14 * 0.1045285 = 118.027 N; W cos(6 deg) = 1122.955 N
+    # N_f = (1.143 * 1122.955 - 0.55 * 118.027) / 2.29 = 532.150 N, N_r = 1122.955 - 532.150 = 590.805 N
+    theta = math.radians(6.0)
+    got = lrv_loads(theta, W * math.sin(theta))
+    assert_allclose(got, [295.4025, 295.4025, 266.0750, 266.0750], rtol=1e-5)   # literals to 7 figures
+
+
+def test_lrv_braking_on_level_ground_moves_load_forward():
+    # locked-wheel skid, F = m a = -1250.8 N: h F / L = 0.55 * -1250.8 / 2.29 = -300.41 N off the rear axle
+    # N_f = (1.143 * 1129.14 + 0.55 * 1250.8) / 2.29 = (1290.607 + 687.940) / 2.29 = 863.994 N,
+    # N_r = 1129.14 - 863.994 = 265.146 N
+    got = lrv_loads(0.0, -1250.8)
+    assert_allclose(got, [132.5728, 132.5728, 431.9972, 431.9972], rtol=1e-5)  # literals to 7 figures
+
+
+def test_load_transfer_scales_with_the_centre_of_mass_height():
+    # the transfer is h F / L: twice the height, twice the transfer (F = 200 N, h = 0.5 / 1.0 m, L = 2.29 m)
+    level = lrv_loads(0.0, 0.0)
+    low, high = lrv_loads(0.0, 200.0, height=0.5), lrv_loads(0.0, 200.0, height=1.0)
+    assert_allclose(low[:2].sum() - level[:2].sum(), 0.5 * 200.0 / 2.29, rtol=1e-12)  # exact arithmetic
+    assert_allclose(high[:2].sum() - level[:2].sum(), 1.0 * 200.0 / 2.29, rtol=1e-12)
+
+
+def test_three_axles_on_unequal_springs():
+    # x = -1, 0, 1 m with k = 1, 2, 1 (one wheel each): s0 = 4, s1 = 0, s2 = 2
+    # heave = Fz / s0 = 1000 / 4 = 250, pitch = M / s2 = (-0.5 * 100) / 2 = -25
+    # N = k (heave + pitch x) = 1 * (250 + 25), 2 * 250, 1 * (250 - 25) = 275, 500, 225 N
+    got = lrv_loads(0.0, 100.0, height=0.5, offsets=[-1.0, 0.0, 1.0], stiffness=[1.0, 2.0, 1.0], per_axle=(1, 1, 1),
+                    weight=1000.0)
+    assert_allclose(got, [275.0, 500.0, 225.0], rtol=1e-12)   # exact arithmetic
+
+
+def test_three_axles_with_the_front_lifting_off_re_solve_on_two():
+    # x = -1, 0, 1 m, equal k, Fz = 900 N, M = -h F = -1 * 900 = -900 N m:
+    # all three: N = 300 - 450 x -> 750, 300, -150: the front lifts off; on the rear two (x = -1, 0):
+    # s0 = 2, s1 = -1, s2 = 1, det = 1: heave = (900 * 1 - (-900)(-1)) / 1 = 0, pitch = (-900 * 2 - 900 * -1) / 1 = -900
+    # N = heave + pitch x = 900, 0, (lifted) 0
+    got = lrv_loads(0.0, 900.0, height=1.0, offsets=[-1.0, 0.0, 1.0], stiffness=[1.0, 1.0, 1.0], per_axle=(1, 1, 1),
+                    weight=900.0)
+    assert_allclose(got, [900.0, 0.0, 0.0], atol=1e-9)        # rounding of exact arithmetic
+
+
+def test_a_batch_of_loads_is_row_by_row():
+    # two rovers at once: the LRV level and climbing 6 deg as above
+    theta = math.radians(6.0)
+    got = normal_loads(np.array([W, W]), np.array([0.0, theta]), np.array([0.0, W * math.sin(theta)]),
+                       LRV_OFFSETS, np.ones(2), 0.55, np.array([2, 2]))
+    # level: N_f = 1.143 * 1129.14 / 2.29 = 563.584 N, N_r = 565.556 N
+    assert_allclose(got[0], [282.7778, 282.7778, 281.7922, 281.7922], rtol=1e-5)  # literals to 7 figures
+    assert_allclose(got[1], [295.4025, 295.4025, 266.0750, 266.0750], rtol=1e-5)
+
+
+# --------------------------------------------------------------------------- rover, drive, torques
+
+
+def test_drive_at_the_wheel():
+    # 1.9 N m x 80 = 152 N m; 10000 rpm = 1047.198 rad/s, / 80 = 13.08997 rad/s
+    drive = Drive(motor_torque=1.9, gear_ratio=80.0, max_motor_speed=1047.1976, efficiency=0.75)
+    assert drive.wheel_torque == pytest.approx(152.0, rel=1e-12)          # exact arithmetic
+    assert drive.max_wheel_speed == pytest.approx(13.08997, rel=1e-6)     # literal to 7 figures
+
+
+def test_torque_speed_line():
+    # T = 152 (1 - omega / 13.09): 152 at rest and backwards, 76 at half speed, 0 at and beyond 13.09
+    got = available_torque(152.0, np.array([-1.0, 0.0, 6.545, 13.09, 20.0]), 13.09)
+    assert_allclose(got, [152.0, 152.0, 76.0, 0.0, 0.0], rtol=1e-12, atol=1e-12)  # exact arithmetic
+
+
+@pytest.mark.parametrize("field, kwargs", [
+    ("motor_torque", dict(motor_torque=-1.0)), ("gear_ratio", dict(gear_ratio=0.0)),
+    ("max_motor_speed", dict(max_motor_speed=0.0)), ("efficiency", dict(efficiency=1.5)),
+    ("efficiency", dict(efficiency=0.0)),
+])
+def test_drive_refuses_values_out_of_range(field, kwargs):
+    values = dict(motor_torque=1.9, gear_ratio=80.0, max_motor_speed=1047.2, efficiency=0.75) | kwargs
+    with pytest.raises(tm.ParameterError, match=field):
+        Drive(**values)
+
+
+def lrv_wheel(diameter=0.818):
+    return tm.WheelParameter(diameter=diameter, width=0.23, rolling_coefficient=0.05,
+                             braked_rolling_coefficient=0.2)
+
+
+def lrv_axles(front_wheels=2, front_drive=True):
+    drive = Drive(motor_torque=1.9, gear_ratio=80.0, max_motor_speed=1047.1976, efficiency=0.75)
+    return (Axle(position=2.29, wheel=lrv_wheel(), inertia=0.6, drive=drive if front_drive else None,
+                 brake_torque=150.0, wheels=front_wheels),
+            Axle(position=0.0, wheel=lrv_wheel(), inertia=0.6, drive=drive, brake_torque=150.0))
+
+
+def test_rover_sorts_axles_and_names_wheels_front_first():
+    rover = Rover(mass=697.0, com_position=1.143, com_height=0.55, axles=lrv_axles(front_wheels=3), gravity=1.62)
+    assert [a.position for a in rover.axles] == [0.0, 2.29]                 # rear first
+    assert rover.wheel_count == 5
+    assert rover.wheel_axle.tolist() == [0, 0, 1, 1, 1]
+    assert rover.wheel_names() == ["axle2_left", "axle2_right", "axle1_1", "axle1_2", "axle1_3"]
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(mass=0.0), "mass"), (dict(com_height=-0.1), "com_height"), (dict(gravity=0.0), "gravity"),
+    (dict(com_position=2.5), "com_position"), (dict(com_position=-0.1), "com_position"),
+])
+def test_rover_refuses_values_out_of_range(kwargs, field):
+    values = dict(mass=697.0, com_position=1.143, com_height=0.55, axles=lrv_axles(), gravity=1.62) | kwargs
+    with pytest.raises(tm.ParameterError, match=field):
+        Rover(**values)
+
+
+def test_rover_needs_two_axles_at_distinct_positions():
+    front, rear = lrv_axles()
+    with pytest.raises(tm.ParameterError, match="at least two axles"):
+        Rover(mass=697.0, com_position=0.0, com_height=0.55, axles=(rear,), gravity=1.62)
+    with pytest.raises(tm.ParameterError, match="distinct positions"):
+        Rover(mass=697.0, com_position=0.0, com_height=0.55, axles=(rear, rear), gravity=1.62)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(inertia=0.0), "inertia"), (dict(brake_torque=-1.0), "brake_torque"),
+    (dict(suspension_stiffness=0.0), "suspension_stiffness"), (dict(wheels=0), "wheels"),
+    (dict(wheels=1.5), "wheels"),
+])
+def test_axle_refuses_values_out_of_range(kwargs, field):
+    values = dict(position=0.0, wheel=lrv_wheel(), inertia=0.6, drive=None, brake_torque=150.0) | kwargs
+    with pytest.raises(tm.ParameterError, match=field):
+        Axle(**values)
+
+
+def test_torque_balance_shares_gravity_by_load():
+    # r = 0.409 m, W sin(theta) = 1129.14 * sin(6 deg) = 118.027 N shared as the loads 300 / 100 of 400 N:
+    # T_gravity = 0.409 * 118.027 * 0.75 = 36.205 N m and 0.409 * 118.027 * 0.25 = 12.068 N m
+    theta = math.radians(6.0)
+    t = TorqueBalance.collect(np.array([[0.409, 0.409]]), np.array([[50.0, 40.0]]), np.array([[60.0, 60.0]]),
+                              np.array([[100.0, 80.0]]), np.array([[30.0, 20.0]]), np.array([[300.0, 100.0]]),
+                              np.array([W]), np.array([theta]), np.array([[5.0, 0.0]]))
+    assert_allclose(t.gravity, [[36.2048, 12.0683]], rtol=1e-5)                  # literals to 6 figures
+    assert_allclose(t.traction, [[40.9, 32.72]], rtol=1e-12)                     # 0.409 x 100, 0.409 x 80
+    assert_allclose(t.resistance, [[12.27, 8.18]], rtol=1e-12)                   # 0.409 x 30, 0.409 x 20
+    # T_net = motor - gravity - brake = 50 - 36.2048 - 5, 40 - 12.0683
+    assert_allclose(t.net, [[8.7952, 27.9317]], rtol=1e-5)
+    # demand 60 > traction 40.9 on wheel 1 (slip side), 60 > 32.72 on wheel 2; rover net 36.73 > 20.45: propels
+    assert [REGIMES[c] for c in t.regime(np.array([False]))[0]] == ["slip", "slip"]
+
+
+def test_torque_balance_without_load_has_no_gravity_share():
+    t = TorqueBalance.collect(np.array([[0.4]]), np.array([[10.0]]), np.array([[10.0]]), np.array([[50.0]]),
+                              np.array([[5.0]]), np.array([[0.0]]), np.array([W]), np.array([0.2]),
+                              np.array([[0.0]]))
+    assert t.gravity[0, 0] == 0.0                        # a wheel off the ground carries none of the weight
+
+
+def test_regime_is_decided_over_the_rover():
+    # two wheels, demand below traction: rover net 10 + 2 = 12 > resistance 5 + 5 = 10 propels (roll) although
+    # wheel 2 alone (2 < 5) would not; with the net at 4 + 2 = 6 < 10 both stall
+    def regimes(motor):
+        t = TorqueBalance.collect(np.ones((1, 2)), np.array([motor]), np.array([[1.0, 1.0]]),
+                                  np.array([[20.0, 20.0]]), np.array([[5.0, 5.0]]), np.array([[1.0, 1.0]]),
+                                  np.array([1.0]), np.array([0.0]), np.zeros((1, 2)))
+        return [REGIMES[c] for c in t.regime(np.array([False]))[0]]
+
+    assert regimes([10.0, 2.0]) == ["roll", "roll"]
+    assert regimes([4.0, 2.0]) == ["stall", "stall"]
+
+
+# --------------------------------------------------------------------------- speed profile
+
+
+def test_speed_profile_applies_each_speed_from_its_distance_on():
+    # [[0 m, 1 m/s], [50 m, 2 m/s]]: 1 m/s from the start, 2 m/s from 50 m
+    profile = SpeedProfile((0.0, 50.0), (1.0, 2.0))
+    assert profile.at(np.array([0.0, 10.0, 49.999, 50.0, 80.0])).tolist() == [1.0, 1.0, 1.0, 2.0, 2.0]
+    assert profile.at(-1.0) == 1.0                        # behind the start: the first speed
+
+
+def test_speed_profile_stops_as_arrays_with_a_sentinel():
+    profile = SpeedProfile((0.0,), (2.0,), ((30.0, 6.0), (80.0, 20.0)))
+    assert profile.stop_position.tolist() == [30.0, 80.0, math.inf]
+    assert profile.stop_duration.tolist() == [6.0, 20.0, 0.0]
+
+
+@pytest.mark.parametrize("distance, speed, stops, match", [
+    ((1.0,), (2.0,), (), "start at 0"), ((0.0, 10.0, 5.0), (1.0, 2.0, 3.0), (), "increase strictly"),
+    ((0.0, 10.0), (1.0,), (), "one speed each"), ((0.0,), (-1.0,), (), "speed"),
+    ((0.0,), (1.0,), ((50.0, 1.0), (20.0, 1.0)), "in order"), ((0.0,), (1.0,), ((-5.0, 1.0),), "stops.position"),
+    ((0.0,), (1.0,), ((5.0, -1.0),), "stops.duration"),
+])
+def test_speed_profile_refuses_a_bad_profile(distance, speed, stops, match):
+    with pytest.raises(tm.ParameterError, match=match):
+        SpeedProfile(distance, speed, stops)
+
+
+def test_controller_refuses_negative_gains():
+    for kwargs in (dict(kp=-1.0, ki=0.0), dict(kp=1.0, ki=-1.0), dict(kp=1.0, ki=1.0, hold_speed=-0.1)):
+        with pytest.raises(tm.ParameterError):
+            Controller(**kwargs)
+
+
+# --------------------------------------------------------------------------- terrain
+
+
+def test_terrain_elevation_slope_and_zones():
+    # 0-100 m level, then 100-200 m rising 10 m (atan(0.1) = 5.7106 deg); soil zones from 0 and 150 m
+    soil = tm.SoilParameter.from_preset("lunar-white-paper")
+    loose = tm.SoilParameter.from_preset("lunar-sourcebook")
+    terrain = Terrain([0.0, 100.0, 200.0], [0.0, 0.0, 10.0], [SoilZone(0.0, soil), SoilZone(150.0, loose)])
+    assert terrain.length == 200.0
+    assert_allclose(terrain.elevation_at(np.array([-5.0, 50.0, 150.0, 250.0])), [0.0, 0.0, 5.0, 10.0], atol=1e-12)
+    assert_allclose(terrain.slope_at(np.array([-5.0, 50.0, 100.0, 150.0, 250.0])),
+                    [0.0, 0.0, math.atan(0.1), math.atan(0.1), math.atan(0.1)], rtol=1e-12)
+    assert terrain.zone_at(np.array([0.0, 149.9, 150.0, 300.0])).tolist() == [0, 0, 1, 1]
+    assert terrain.soil_at(np.array([10.0, 160.0]))["k_phi"].tolist() == [soil.k_phi, loose.k_phi]
+
+
+@pytest.mark.parametrize("distance, elevation, starts, match", [
+    ([0.0], [0.0], [0.0], "at least two"), ([1.0, 2.0], [0.0, 0.0], [0.0], "start at 0"),
+    ([0.0, 10.0], [0.0, 20.0], [0.0], "steeper than 60"), ([0.0, 10.0], [0.0, 0.0], [], "soil zone"),
+    ([0.0, 10.0], [0.0, 0.0], [0.0, 0.0], "Soil zones"),
+])
+def test_terrain_refuses_a_bad_path(distance, elevation, starts, match):
+    soil = tm.SoilParameter.from_preset("lunar-white-paper")
+    with pytest.raises(tm.ParameterError, match=match):
+        Terrain(distance, elevation, [SoilZone(s, soil) for s in starts])
+
+
+# --------------------------------------------------------------------------- summary table
+
+
+def summary(**changes):
+    s = {"termination": "completed", "distance": 1000.0, "duration": 400.0, "energy": 7.2e6,
+         "energy_per_distance": 7200.0, "max_sinkage": 0.0123, "mean_slip": 0.25,
+         "regime_fraction": {"roll": 0.75, "stall": 0.0, "slip": 0.25, "spin": 0.0}, "safe_load_exceeded": 3,
+         "stuck_position": None, "energy_balance": {"residual_fraction": 2.5e-4}}
+    return s | changes
+
+
+def test_summary_table_units():
+    rows = dict(line.split("  ", 1) for line in format_summary("demo", summary(), "out/demo").splitlines())
+    rows = {k.strip(): v.strip() for k, v in rows.items()}
+    # 7.2e6 J = 7200 kJ = 7.2e6 / 3.6e6 kWh = 2 kWh
+    assert rows["energy (battery)"] == "7200 kJ  (2 kWh)"
+    assert rows["energy per distance"] == "7200 J/m"
+    assert rows["max sinkage"] == "12.3 mm"                     # 0.0123 m
+    assert rows["distance"] == "1000 m" and rows["duration"] == "400 s"
+    assert rows["regimes (wheel-time)"] == "roll 75.0 %, stall 0.0 %, slip 25.0 %, spin 0.0 %"
+    assert rows["safe load exceeded"] == "3 wheel-steps"
+    assert rows["stuck at"] == "-"
+    assert rows["energy balance error"] == "0.025 % of motor work"  # 2.5e-4 of the motor work
+    assert rows["results"] == "out/demo" and rows["scenario"] == "demo" and rows["termination"] == "completed"
+
+
+def test_summary_table_of_a_stuck_run_without_results():
+    text = format_summary("demo", summary(termination="stuck", stuck_position=123.456, energy=3.6e5), None)
+    rows = {k.strip(): v.strip() for k, v in (line.split("  ", 1) for line in text.splitlines())}
+    assert rows["stuck at"] == "123.5 m"                        # 4 significant figures
+    assert rows["energy (battery)"] == "360 kJ  (0.1 kWh)"      # 3.6e5 J / 3.6e6 J/kWh
+    assert "results" not in rows
+    widths = {len(line) - len(line.lstrip()) for line in text.splitlines()}
+    assert widths == {0}                                        # keys flush left, values in one column
+    assert len({line.index(v) for line, v in zip(text.splitlines(), rows.values()) if v}) == 1
+
+
+# --------------------------------------------------------------------------- summary figures of a short run
+
+
+@pytest.fixture(scope="module")
+def short_run():
+    # the LRV, 2 s of a standing start on level lunar soil at 20 ms steps, every step recorded
+    soil = tm.SoilParameter.from_preset("lunar-white-paper")
+    rover = Rover(mass=697.0, com_position=1.143, com_height=0.55, axles=lrv_axles(), gravity=1.62)
+    terrain = Terrain([0.0, 100.0], [0.0, 0.0], [SoilZone(0.0, soil)])
+    model = BatchModel.from_rovers([rover], [Controller(kp=300.0, ki=100.0)], terrain, SpeedProfile((0.0,), (3.0,)))
+    settings = SimulationSettings(time_step=0.02, time_limit=2.0, record_every=1)
+    return simulate(model, settings), model
+
+
+def test_summary_figures_are_those_of_the_recorded_steps(short_run):
+    result, model = short_run
+    ts, s = result.timeseries, result.summary[0]
+    assert ts["time"].shape == (100, 1)                          # 2 s / 20 ms
+    assert_allclose(ts["time"][:, 0], 0.02 * np.arange(1, 101), rtol=1e-12)   # end of each step
+    assert s["termination"] == "time_limit"
+    assert s["duration"] == pytest.approx(2.0, rel=1e-12)        # rounding of 100 x 0.02
+    assert s["distance"] == ts["position"][-1, 0] and s["final_speed"] == ts["speed"][-1, 0]
+    assert s["energy"] == pytest.approx(ts["energy"][-1, 0], rel=1e-12)      # the same running sum
+    assert s["energy_per_distance"] == pytest.approx(s["energy"] / s["distance"], rel=1e-12)
+    assert s["max_sinkage"] == ts["sinkage"].max()
+    assert s["mean_slip"] == pytest.approx(ts["slip"].mean(), rel=1e-12)     # over steps and wheels
+    for code, name in enumerate(REGIMES):
+        assert s["regime_fraction"][name] == pytest.approx(np.mean(ts["regime"] == code), abs=1e-12), name
+    assert s["safe_load_exceeded"] == 0 and s["stuck_position"] is None
+    # stored energy of the final state: 1/2 m V^2 + the four wheels' 1/2 I omega^2; level ground, no m g dz
+    v, omega = ts["speed"][-1, 0], ts["angular_speed"][-1, 0]
+    e = s["energy_balance"]
+    assert e["kinetic"] == pytest.approx(0.5 * 697.0 * v**2 + 0.5 * 0.6 * np.sum(omega**2), rel=1e-12)  # rounding
+    assert e["potential"] == 0.0
+
+
+def test_battery_energy_is_motor_power_over_efficiency(short_run):
+    result, _ = short_run
+    ts = result.timeseries
+    # E = sum over steps and wheels of max(T omega, 0) / 0.75 x 20 ms, running
+    power = np.maximum(ts["motor_torque"][:, 0] * ts["angular_speed"][:, 0], 0.0).sum(axis=1) / 0.75
+    assert_allclose(ts["energy"][:, 0], 0.02 * np.cumsum(power), rtol=1e-12)  # the same sum, rounding only
+    e = result.summary[0]["energy_balance"]
+    assert e["battery"] - e["motor_work"] == pytest.approx(e["drive"], rel=1e-12)
+    assert e["drive"] == pytest.approx(e["battery"] * 0.25, rel=1e-12)       # 1 - 0.75 of the battery
+
+
+def test_record_every_keeps_every_kth_step(short_run):
+    result, model = short_run
+    fifth = simulate(model, SimulationSettings(time_step=0.02, time_limit=2.0, record_every=5))
+    # steps 1, 6, 11, ... (k % 5 == 0 for k = 0, 5, ...): 20 rows of the 100
+    assert fifth.timeseries["time"].shape == (20, 1)
+    assert_allclose(fifth.timeseries["speed"], result.timeseries["speed"][::5], rtol=1e-12)  # same steps
+    assert fifth.summary[0]["energy"] == pytest.approx(result.summary[0]["energy"], rel=1e-12)
+    unrecorded = simulate(model, SimulationSettings(time_step=0.02, time_limit=2.0, record=False))
+    assert unrecorded.timeseries == {}
+    assert unrecorded.summary[0]["distance"] == result.summary[0]["distance"]
+
+
+def test_safe_load_exceeded_counts_wheel_steps():
+    # the LRV wheel's safe load on the paper's soil is far above its ~282 N (no step counted above); on
+    # a weak soil (cohesion and friction nearly nil) every wheel is overloaded at every step
+    weak = tm.SoilParameter.from_preset("lunar-white-paper").replace(cohesion=1.0, friction_angle=math.radians(5.0))
+    rover = Rover(mass=697.0, com_position=1.143, com_height=0.55, axles=lrv_axles(), gravity=1.62)
+    model = BatchModel.from_rovers([rover], [Controller(kp=300.0, ki=100.0)],
+                                   Terrain([0.0, 100.0], [0.0, 0.0], [SoilZone(0.0, weak)]),
+                                   SpeedProfile((0.0,), (3.0,)))
+    result = simulate(model, SimulationSettings(time_step=0.02, time_limit=0.2))
+    assert result.summary[0]["safe_load_exceeded"] == 4 * 10    # 4 wheels x 10 steps
