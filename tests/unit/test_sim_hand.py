@@ -9,6 +9,7 @@ centre of mass 1.143 m ahead of the rear one (offsets -1.143 m and +1.147 m), h 
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -114,15 +115,24 @@ def test_torque_speed_line():
     assert_allclose(got, [152.0, 152.0, 76.0, 0.0, 0.0], rtol=1e-12, atol=1e-12)  # exact arithmetic
 
 
-@pytest.mark.parametrize("field, kwargs", [
-    ("motor_torque", dict(motor_torque=-1.0)), ("gear_ratio", dict(gear_ratio=0.0)),
-    ("max_motor_speed", dict(max_motor_speed=0.0)), ("efficiency", dict(efficiency=1.5)),
-    ("efficiency", dict(efficiency=0.0)),
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(motor_torque=-1.0), "Drive.motor_torque = -1.0 N m is outside [0.0, inf)."),
+    (dict(gear_ratio=0.0), "Drive.gear_ratio = 0.0 is outside (0.0, inf)."),
+    (dict(max_motor_speed=0.0), "Drive.max_motor_speed = 0.0 rad/s is outside (0.0, inf)."),
+    (dict(efficiency=1.5), "Drive.efficiency = 1.5 is outside (0.0, 1.0]."),
+    (dict(efficiency=0.0), "Drive.efficiency = 0.0 is outside (0.0, 1.0]."),
 ])
-def test_drive_refuses_values_out_of_range(field, kwargs):
+def test_drive_refuses_values_out_of_range(kwargs, message):
     values = dict(motor_torque=1.9, gear_ratio=80.0, max_motor_speed=1047.2, efficiency=0.75) | kwargs
-    with pytest.raises(tm.ParameterError, match=field):
+    with pytest.raises(tm.ParameterError, match=re.escape(message)) as error:
         Drive(**values)
+    assert error.value.field == next(iter(kwargs))
+
+
+def test_drive_accepts_its_closed_bounds():
+    # no motor (0 N m) and a lossless drive (efficiency 1) are allowed
+    drive = Drive(motor_torque=0.0, gear_ratio=80.0, max_motor_speed=1047.2, efficiency=1.0)
+    assert drive.wheel_torque == 0.0
 
 
 def lrv_wheel(diameter=0.818):
@@ -145,33 +155,59 @@ def test_rover_sorts_axles_and_names_wheels_front_first():
     assert rover.wheel_names() == ["axle2_left", "axle2_right", "axle1_1", "axle1_2", "axle1_3"]
 
 
-@pytest.mark.parametrize("kwargs, field", [
-    (dict(mass=0.0), "mass"), (dict(com_height=-0.1), "com_height"), (dict(gravity=0.0), "gravity"),
-    (dict(com_position=2.5), "com_position"), (dict(com_position=-0.1), "com_position"),
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(mass=0.0), "Rover.mass = 0.0 kg is outside (0.0, inf)."),
+    (dict(com_height=-0.1), "Rover.com_height = -0.1 m is outside [0.0, inf)."),
+    (dict(gravity=0.0), "Rover.gravity = 0.0 m/s^2 is outside (0.0, inf)."),
+    (dict(com_position=2.5), "Rover.com_position = 2.5 m is outside the wheelbase [0.0, 2.29] m"),
+    (dict(com_position=-0.1), "Rover.com_position = -0.1 m is outside the wheelbase [0.0, 2.29] m"),
 ])
-def test_rover_refuses_values_out_of_range(kwargs, field):
+def test_rover_refuses_values_out_of_range(kwargs, message):
     values = dict(mass=697.0, com_position=1.143, com_height=0.55, axles=lrv_axles(), gravity=1.62) | kwargs
-    with pytest.raises(tm.ParameterError, match=field):
+    with pytest.raises(tm.ParameterError, match=re.escape(message)) as error:
         Rover(**values)
+    assert error.value.field == next(iter(kwargs))
+
+
+def test_rover_accepts_its_closed_bounds():
+    # centre of mass on the ground and over either axle: allowed
+    for position in (0.0, 2.29):
+        rover = Rover(mass=697.0, com_position=position, com_height=0.0, axles=lrv_axles(), gravity=1.62)
+        assert rover.com_position == position and rover.name == "" and rover.source == {}
 
 
 def test_rover_needs_two_axles_at_distinct_positions():
     front, rear = lrv_axles()
-    with pytest.raises(tm.ParameterError, match="at least two axles"):
+    with pytest.raises(tm.ParameterError, match="^Rover needs at least two axles$") as error:
         Rover(mass=697.0, com_position=0.0, com_height=0.55, axles=(rear,), gravity=1.62)
-    with pytest.raises(tm.ParameterError, match="distinct positions"):
+    assert error.value.field == "axles"
+    with pytest.raises(tm.ParameterError, match=re.escape("Rover axles must be at distinct positions "
+                                                          "(got [0.0, 0.0])")) as error:
         Rover(mass=697.0, com_position=0.0, com_height=0.55, axles=(rear, rear), gravity=1.62)
+    assert error.value.field == "axles"
 
 
-@pytest.mark.parametrize("kwargs, field", [
-    (dict(inertia=0.0), "inertia"), (dict(brake_torque=-1.0), "brake_torque"),
-    (dict(suspension_stiffness=0.0), "suspension_stiffness"), (dict(wheels=0), "wheels"),
-    (dict(wheels=1.5), "wheels"),
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(inertia=0.0), "Axle.inertia = 0.0 kg m^2 is outside (0.0, inf)."),
+    (dict(brake_torque=-1.0), "Axle.brake_torque = -1.0 N m is outside [0.0, inf)."),
+    (dict(suspension_stiffness=0.0), "Axle.suspension_stiffness = 0.0 N/m is outside (0.0, inf)."),
+    (dict(wheels=0), "Axle.wheels = 0 must be a whole number >= 1"),
+    (dict(wheels=1.5), "Axle.wheels = 1.5 must be a whole number >= 1"),
 ])
-def test_axle_refuses_values_out_of_range(kwargs, field):
+def test_axle_refuses_values_out_of_range(kwargs, message):
     values = dict(position=0.0, wheel=lrv_wheel(), inertia=0.6, drive=None, brake_torque=150.0) | kwargs
-    with pytest.raises(tm.ParameterError, match=field):
+    with pytest.raises(tm.ParameterError, match=re.escape(message)) as error:
         Axle(**values)
+    assert error.value.field == next(iter(kwargs))
+
+
+def test_axle_defaults_and_closed_bounds():
+    # two wheels on 1e5 N/m unless told; no brake (0 N m) and one wheel are allowed
+    axle = Axle(position=0.0, wheel=lrv_wheel(), inertia=0.6, drive=None, brake_torque=0.0, wheels=1)
+    assert (axle.wheels, axle.brake_torque) == (1, 0.0)
+    assert Axle(position=0.0, wheel=lrv_wheel(), inertia=0.6, drive=None, brake_torque=1.0).wheels == 2
+    assert Axle(position=0.0, wheel=lrv_wheel(), inertia=0.6, drive=None,
+                brake_torque=1.0).suspension_stiffness == 1.0e5
 
 
 def test_torque_balance_shares_gravity_by_load():
@@ -226,21 +262,45 @@ def test_speed_profile_stops_as_arrays_with_a_sentinel():
     assert profile.stop_duration.tolist() == [6.0, 20.0, 0.0]
 
 
-@pytest.mark.parametrize("distance, speed, stops, match", [
-    ((1.0,), (2.0,), (), "start at 0"), ((0.0, 10.0, 5.0), (1.0, 2.0, 3.0), (), "increase strictly"),
-    ((0.0, 10.0), (1.0,), (), "one speed each"), ((0.0,), (-1.0,), (), "speed"),
-    ((0.0,), (1.0,), ((50.0, 1.0), (20.0, 1.0)), "in order"), ((0.0,), (1.0,), ((-5.0, 1.0),), "stops.position"),
-    ((0.0,), (1.0,), ((5.0, -1.0),), "stops.duration"),
+@pytest.mark.parametrize("distance, speed, stops, message, field", [
+    ((1.0,), (2.0,), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
+     "target_speed"),
+    ((0.0, 10.0, 5.0), (1.0, 2.0, 3.0), (), "SpeedProfile distances must start at 0 m", "target_speed"),
+    ((0.0, 10.0, 10.0), (1.0, 2.0, 3.0), (), "SpeedProfile distances must start at 0 m", "target_speed"),
+    ((0.0, 10.0), (1.0,), (), "SpeedProfile distances must start at 0 m", "target_speed"),
+    ((), (), (), "SpeedProfile distances must start at 0 m", "target_speed"),
+    (((0.0,),), ((1.0,),), (), "SpeedProfile distances must start at 0 m", "target_speed"),
+    ((0.0,), (-1.0,), (), "SpeedProfile.speed = -1.0 m/s is outside [0.0, inf).", "speed"),
+    ((0.0,), (1.0,), ((50.0, 1.0), (20.0, 1.0)), "SpeedProfile stops must be in order of position", "stops"),
+    ((0.0,), (1.0,), ((-5.0, 1.0),), "SpeedProfile.stops.position = -5.0 m is outside [0.0, inf).",
+     "stops.position"),
+    ((0.0,), (1.0,), ((5.0, -1.0),), "SpeedProfile.stops.duration = -1.0 s is outside [0.0, inf).",
+     "stops.duration"),
 ])
-def test_speed_profile_refuses_a_bad_profile(distance, speed, stops, match):
-    with pytest.raises(tm.ParameterError, match=match):
+def test_speed_profile_refuses_a_bad_profile(distance, speed, stops, message, field):
+    with pytest.raises(tm.ParameterError, match=re.escape(message)) as error:
         SpeedProfile(distance, speed, stops)
+    assert error.value.field == field
 
 
-def test_controller_refuses_negative_gains():
-    for kwargs in (dict(kp=-1.0, ki=0.0), dict(kp=1.0, ki=-1.0), dict(kp=1.0, ki=1.0, hold_speed=-0.1)):
-        with pytest.raises(tm.ParameterError):
-            Controller(**kwargs)
+def test_speed_profile_accepts_a_stop_at_the_start_and_no_hold():
+    profile = SpeedProfile((0.0,), (0.0,), ((0.0, 0.0), (0.0, 5.0)))
+    assert profile.stop_position.tolist() == [0.0, 0.0, math.inf]
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(kp=-1.0, ki=0.0), "Controller.kp = -1.0 N m s/m is outside [0.0, inf)."),
+    (dict(kp=1.0, ki=-1.0), "Controller.ki = -1.0 N m/m is outside [0.0, inf)."),
+    (dict(kp=1.0, ki=1.0, hold_speed=-0.1), "Controller.hold_speed = -0.1 m/s is outside [0.0, inf)."),
+])
+def test_controller_refuses_negative_gains(kwargs, message):
+    with pytest.raises(tm.ParameterError, match=re.escape(message)):
+        Controller(**kwargs)
+
+
+def test_controller_defaults_and_closed_bounds():
+    assert Controller(kp=0.0, ki=0.0).hold_speed == 0.05      # 5 cm/s unless told
+    assert Controller(kp=0.0, ki=0.0, hold_speed=0.0).hold_speed == 0.0
 
 
 # --------------------------------------------------------------------------- terrain
@@ -259,15 +319,42 @@ def test_terrain_elevation_slope_and_zones():
     assert terrain.soil_at(np.array([10.0, 160.0]))["k_phi"].tolist() == [soil.k_phi, loose.k_phi]
 
 
-@pytest.mark.parametrize("distance, elevation, starts, match", [
-    ([0.0], [0.0], [0.0], "at least two"), ([1.0, 2.0], [0.0, 0.0], [0.0], "start at 0"),
-    ([0.0, 10.0], [0.0, 20.0], [0.0], "steeper than 60"), ([0.0, 10.0], [0.0, 0.0], [], "soil zone"),
-    ([0.0, 10.0], [0.0, 0.0], [0.0, 0.0], "Soil zones"),
+@pytest.mark.parametrize("distance, elevation, starts, message, field", [
+    ([0.0], [0.0], [0.0], "Terrain needs at least two profile points with one elevation each", "profile"),
+    ([0.0, 1.0], [0.0], [0.0], "Terrain needs at least two profile points with one elevation each", "profile"),
+    ([[0.0, 1.0]], [[0.0, 1.0]], [0.0], "Terrain needs at least two profile points", "profile"),
+    ([1.0, 2.0], [0.0, 0.0], [0.0], "Terrain profile distances must start at 0 m and increase strictly "
+     "(got [1.0, 2.0])", "profile"),
+    ([0.0, 2.0, 2.0], [0.0, 0.0, 0.0], [0.0], "increase strictly (got [0.0, 2.0, 2.0])", "profile"),
+    ([0.0, math.inf], [0.0, 0.0], [0.0], "increase strictly", "profile"),
+    ([0.0, 1.0], [0.0, math.nan], [0.0], "increase strictly", "profile"),
+    ([0.0, 10.0], [0.0, 20.0], [0.0], "Terrain profile has a segment steeper than 60 deg; "
+     "the quasi-static load model is not meant for walls", "profile"),
+    ([0.0, 10.0], [0.0, -17.33], [0.0], "steeper than 60 deg", "profile"),    # atan(1.733) = 60.01 deg
+    ([0.0, 10.0], [0.0, 0.0], [], "Terrain needs at least one soil zone", "soil"),
+    ([0.0, 10.0], [0.0, 0.0], [0.0, 0.0], "Soil zones must start at 0 m and increase strictly (got [0.0, 0.0])",
+     "soil"),
+    ([0.0, 10.0], [0.0, 0.0], [1.0], "Soil zones must start at 0 m and increase strictly (got [1.0])", "soil"),
 ])
-def test_terrain_refuses_a_bad_path(distance, elevation, starts, match):
+def test_terrain_refuses_a_bad_path(distance, elevation, starts, message, field):
     soil = tm.SoilParameter.from_preset("lunar-white-paper")
-    with pytest.raises(tm.ParameterError, match=match):
+    with pytest.raises(tm.ParameterError, match=re.escape(message)) as error:
         Terrain(distance, elevation, [SoilZone(s, soil) for s in starts])
+    assert error.value.field == field
+
+
+def test_terrain_accepts_a_slope_just_below_60_degrees():
+    soil = tm.SoilParameter.from_preset("lunar-white-paper")
+    terrain = Terrain([0.0, 10.0], [0.0, 17.32], [SoilZone(0.0, soil)])      # atan(1.732) = 59.9997 deg
+    assert terrain.slope_at(5.0) == pytest.approx(math.atan(1.732), rel=1e-12)
+
+
+def test_terrain_needs_the_soil_values_of_the_simulation():
+    soil = tm.SoilParameter(k_c=1400.0, k_phi=820000.0, n=1.0, cohesion=170.0, friction_angle=math.radians(33.0))
+    with pytest.raises(tm.ParameterError, match="shear_modulus"):
+        Terrain([0.0, 10.0], [0.0, 0.0], [SoilZone(0.0, soil)])
+    with pytest.raises(tm.ParameterError, match="unit_weight"):
+        Terrain([0.0, 10.0], [0.0, 0.0], [SoilZone(0.0, soil.replace(shear_modulus=0.018))])
 
 
 # --------------------------------------------------------------------------- summary table
