@@ -45,6 +45,7 @@ STALL = 1.9 * 80.0                          # 152 N m at the wheel
 TOP = 10000.0 * 2.0 * math.pi / 60.0 / 80.0  # 13.0900 rad/s at the wheel
 EFFICIENCY, BRAKE = 0.75, 150.0
 DT = 0.01                                   # the scenario's time step [s]
+BRAKE = 150.0                               # the scenario's brake torque per wheel [N m]
 REAR, FRONT = slice(0, 2), slice(2, 4)      # wheels are ordered rear axle first
 
 
@@ -169,7 +170,9 @@ def test_braked_stop_decelerates_as_locked_wheels_sliding(stop_run):
     # sum(H_max + R) = 2 (72.9 + 38.1) + 2 (249.7 + 264.7) = 1250.8 N, a = -1250.8 / 697 = -1.795 m/s^2
     assert a == pytest.approx(-1.795, abs=2e-3)
     v, omega = ts["speed"][:, 0], ts["angular_speed"][:, 0]
-    skid = np.all(np.abs(omega) < 1e-6, axis=1) & (v > 0.1) & (ts["target_speed"][:, 0] == 0.0)
+    # the engaged rolling coefficient 0.2 applies at full brake torque (decision D18): those steps
+    full = np.all(ts["brake_torque"][:, 0] == BRAKE, axis=1)
+    skid = np.all(np.abs(omega) < 1e-6, axis=1) & (v > 0.1) & (ts["target_speed"][:, 0] == 0.0) & full
     rows = np.flatnonzero(skid)
     assert rows.size > 50                      # about 1.9 m/s / 1.795 m/s^2 = 1.06 s of sliding
     # braking hard enough to hold the wheels still: above r H_max of the front wheel (0.409 * 249.7 = 102 N m)
@@ -347,7 +350,8 @@ def independent_energy(result, slope):
 
     Forces are recomputed at the recorded loads and slips with WheelResistance; the
     front axle leads (the rover never reverses in these runs); a wheel is braked when
-    its brake torque is above zero.
+    its brake torque is above zero.  The rolling coefficient of a partly applied brake is
+    c_f = 0.05 + (0.2 - 0.05) T_b / 150 N m (decision D18): R_r = W c_f by hand.
     """
     ts = result.timeseries
     load, slip = ts["normal_load"][:, 0], ts["slip"][:, 0]
@@ -363,7 +367,7 @@ def independent_energy(result, slope):
     return {
         "compaction": DT * np.sum(forces.compression * speed),
         "bulldozing": DT * np.sum(forces.bulldozing * speed),
-        "rolling": DT * np.sum(forces.rolling * speed),
+        "rolling": DT * np.sum(np.maximum(load, 0.0) * (0.05 + 0.15 * ts["brake_torque"][:, 0] / BRAKE) * speed),
         "slip": DT * np.sum(forces.tractive_force * (omega * RADIUS - v[:, None])),
         "brake": DT * np.sum(ts["brake_torque"][:, 0] * np.abs(omega)),
         "motor_work": DT * np.sum(motor),

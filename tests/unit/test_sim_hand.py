@@ -222,8 +222,10 @@ def test_torque_balance_shares_gravity_by_load():
     assert_allclose(t.resistance, [[12.27, 8.18]], rtol=1e-12)                   # 0.409 x 30, 0.409 x 20
     # T_net = motor - gravity - brake = 50 - 36.2048 - 5, 40 - 12.0683
     assert_allclose(t.net, [[8.7952, 27.9317]], rtol=1e-5)
-    # demand 60 > traction 40.9 on wheel 1 (slip side), 60 > 32.72 on wheel 2; rover net 36.73 > 20.45: propels
-    assert [REGIMES[c] for c in t.regime(np.array([False]))[0]] == ["slip", "slip"]
+    # applied 50 > traction 40.9 and 40 > 32.72: both overpower the soil; a rover the ground pushes forward
+    # is propelled (drive 50 > brake 5, 40 > 0), one at rest and not pushed is not (decision D19)
+    assert [REGIMES[c] for c in t.regime(np.array([False]), np.array([True]))[0]] == ["slip", "slip"]
+    assert [REGIMES[c] for c in t.regime(np.array([False]), np.array([False]))[0]] == ["spin", "spin"]
 
 
 def test_torque_balance_without_load_has_no_gravity_share():
@@ -233,17 +235,19 @@ def test_torque_balance_without_load_has_no_gravity_share():
     assert t.gravity[0, 0] == 0.0                        # a wheel off the ground carries none of the weight
 
 
-def test_regime_is_decided_over_the_rover():
-    # two wheels, demand below traction: rover net 10 + 2 = 12 > resistance 5 + 5 = 10 propels (roll) although
-    # wheel 2 alone (2 < 5) would not; with the net at 4 + 2 = 6 < 10 both stall
-    def regimes(motor):
-        t = TorqueBalance.collect(np.ones((1, 2)), np.array([motor]), np.array([[1.0, 1.0]]),
+def test_regime_is_decided_from_the_applied_torque():
+    # two wheels, traction torque 20 N m each (r = 1 m, H_max = 20 N): applied 10 and 19.99 N m stay below
+    # it (19.99 is within 0.1 % of 20: a steady spin's motor sits there, so it counts as overpowering)
+    def regimes(motor, brake=(0.0, 0.0), moving=True):
+        t = TorqueBalance.collect(np.ones((1, 2)), np.array([motor]), np.array([[30.0, 30.0]]),
                                   np.array([[20.0, 20.0]]), np.array([[5.0, 5.0]]), np.array([[1.0, 1.0]]),
-                                  np.array([1.0]), np.array([0.0]), np.zeros((1, 2)))
-        return [REGIMES[c] for c in t.regime(np.array([False]))[0]]
+                                  np.array([1.0]), np.array([0.0]), np.array([brake]))
+        return [REGIMES[c] for c in t.regime(np.array([moving]), np.array([False]))[0]]
 
-    assert regimes([10.0, 2.0]) == ["roll", "roll"]
-    assert regimes([4.0, 2.0]) == ["stall", "stall"]
+    assert regimes([10.0, 19.99]) == ["roll", "slip"]
+    assert regimes([10.0, 19.99], moving=False) == ["stall", "spin"]
+    assert regimes([10.0, 2.0], brake=(0.0, 3.0)) == ["roll", "stall"]   # braking more than driving
+    assert regimes([0.0, 0.0]) == ["stall", "stall"]                       # coasting does not propel
 
 
 # --------------------------------------------------------------------------- speed profile
@@ -364,7 +368,8 @@ def summary(**changes):
     s = {"termination": "completed", "distance": 1000.0, "duration": 400.0, "energy": 7.2e6,
          "energy_per_distance": 7200.0, "max_sinkage": 0.0123, "mean_slip": 0.25,
          "regime_fraction": {"roll": 0.75, "stall": 0.0, "slip": 0.25, "spin": 0.0}, "safe_load_exceeded": 3,
-         "stuck_position": None, "energy_balance": {"residual_fraction": 2.5e-4}}
+         "stuck_position": None, "energy_balance": {"residual_fraction": 2.5e-4}, "motor_limited_fraction": 0.125,
+         "newton_capped_steps": 0}
     return s | changes
 
 
@@ -378,6 +383,7 @@ def test_summary_table_units():
     assert rows["distance"] == "1000 m" and rows["duration"] == "400 s"
     assert rows["regimes (wheel-time)"] == "roll 75.0 %, stall 0.0 %, slip 25.0 %, spin 0.0 %"
     assert rows["safe load exceeded"] == "3 wheel-steps"
+    assert rows["motor-limited"] == "12.5 % of driven wheel-time"  # 0.125
     assert rows["stuck at"] == "-"
     assert rows["energy balance error"] == "0.025 % of motor work"  # 2.5e-4 of the motor work
     assert rows["results"] == "out/demo" and rows["scenario"] == "demo" and rows["termination"] == "completed"
@@ -417,7 +423,8 @@ def test_summary_figures_are_those_of_the_recorded_steps(short_run):
     assert s["duration"] == pytest.approx(2.0, rel=1e-12)        # rounding of 100 x 0.02
     assert s["distance"] == ts["position"][-1, 0] and s["final_speed"] == ts["speed"][-1, 0]
     assert s["energy"] == pytest.approx(ts["energy"][-1, 0], rel=1e-12)      # the same running sum
-    assert s["energy_per_distance"] == pytest.approx(s["energy"] / s["distance"], rel=1e-12)
+    # below 1 m driven there is no energy per distance (the standing start says nothing of the cost)
+    assert s["distance"] < 1.0 and s["energy_per_distance"] is None
     assert s["max_sinkage"] == ts["sinkage"].max()
     assert s["mean_slip"] == pytest.approx(ts["slip"].mean(), rel=1e-12)     # over steps and wheels
     for code, name in enumerate(REGIMES):
