@@ -410,7 +410,7 @@ def test_energy_terms_cover_the_stop_and_the_climb(slope_run, stop_run):
 def test_independent_energy_terms_close_the_balance(slope_run, stop_run):
     # motor work = kinetic + potential + compaction + bulldozing + rolling + slip + brake, each term from its
     # own integral: the balance of work and energy that Newton's laws imply, not a residual by definition
-    for result, summary, slope in ((*slope_run, SLOPE), (*stop_run, 0.0)):
+    for result, _summary, slope in ((*slope_run, SLOPE), (*stop_run, 0.0)):
         e = independent_energy(result, slope)
         stored = e["kinetic"] + e["potential"]
         losses = sum(e[k] for k in ("compaction", "bulldozing", "rolling", "slip", "brake"))
