@@ -99,6 +99,10 @@ def test_scalar_slip_bracket_and_slip_equal_the_library():
     length, modulus = rng.uniform(0.001, 0.3, s.size), rng.uniform(0.005, 0.05, s.size)
     got = np.array([k.shear_factor(a, b, c) for a, b, c in zip(s, length, modulus)])
     assert_allclose(got, f.shear_displacement_factor(s, length, modulus), rtol=RTOL, atol=0.0)
+    x = np.concatenate([rng.uniform(0, 0.1, 1000), rng.uniform(0, 30, 1000), [0.0, 1e-2, 0.05]])
+    got = np.array([k.bracket_and_slope(value) for value in x]).T
+    assert_allclose(got[0], f.shear_displacement_factor(1.0, x, 1.0), rtol=RTOL, atol=0.0)
+    assert_allclose(got[1], dynamics._shear_factor_slope(x), rtol=RTOL, atol=0.0)
     v, u = rng.uniform(-3, 3, 2000), rng.uniform(-3, 3, 2000)
     u[:100] = v[:100]                     # no slip
     u[100:200], v[100:200] = 1e-4 * u[100:200], 1e-4 * v[100:200]   # below the floor

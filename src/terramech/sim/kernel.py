@@ -25,8 +25,8 @@ from numba import njit, prange
 
 from .torques import REGIME_TOLERANCE
 
-__all__ = ["run_chunk", "run_serial", "step_once", "wheel_forces", "shear_factor", "regularised_slip", "axle_loads",
-           "STATUS_QUANTITY", "REGIME_TOLERANCE"]
+__all__ = ["run_chunk", "run_serial", "step_once", "wheel_forces", "shear_factor", "bracket_and_slope",
+           "regularised_slip", "axle_loads", "STATUS_QUANTITY"]
 
 # --- per-rover parameters RP[b, :]
 MASS, GRAVITY, COM_HEIGHT, KP, KI, HOLD, FLOOR, MOVING, DT, NSTEPS, STUCK_TIME, STUCK_SPEED, TOL, CAP, \
@@ -100,11 +100,23 @@ def shear_factor(slip, contact_length, shear_modulus):
 
 
 @njit(cache=True)
-def shear_factor_slope(x):
-    """d/dx of the eq. (23) bracket 1 - (1 - exp(-x)) / x: (1 - (1 + x) exp(-x)) / x**2 (series below 0.05)."""
+def bracket_and_slope(x):
+    """Eq. (23)'s bracket 1 - (1 - exp(-x)) / x at x = |s| l / K, and its slope d/dx, sharing one expm1.
+
+    The bracket as :func:`terramech.formulas.shear_displacement_factor` (its series below
+    x = 1e-2); the slope (1 - (1 + x) exp(-x)) / x**2 as ``dynamics._shear_factor_slope``
+    (its series 1/2 - x/3 + x**2/8 - x**3/30 below x = 0.05, where the closed form cancels).
+    """
+    e = math.expm1(-x) if x >= _SERIES_BELOW else 0.0
+    if x >= _SERIES_BELOW:
+        bracket = 1.0 + e / x
+    else:
+        bracket = x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x * (1.0 / 120.0 - x / 720.0))))
     if x >= _SLOPE_SERIES_BELOW:
-        return (-math.expm1(-x) - x * math.exp(-x)) / (x * x)
-    return 0.5 - x * (1.0 / 3.0 - x * (1.0 / 8.0 - x / 30.0))
+        slope = (-e - x * math.exp(-x)) / (x * x)
+    else:
+        slope = 0.5 - x * (1.0 / 3.0 - x * (1.0 / 8.0 - x / 30.0))
+    return bracket, slope
 
 
 @njit(cache=True)
@@ -399,18 +411,7 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
                 ch[w, C_OMEGA] = om
                 s, ds_du, ds_dv = regularised_slip(v_new, om * r, floor)
             ch[w, C_SLIP] = s
-            # eq. (23)'s bracket and its slope at x = |s| l / K, sharing one expm1
-            xk = abs(s) * length[w] / shear[w]
-            if xk >= _SERIES_BELOW:
-                e = math.expm1(-xk)
-                bracket = 1.0 + e / xk
-            else:
-                e = 0.0
-                bracket = xk * (0.5 - xk * (1.0 / 6.0 - xk * (1.0 / 24.0 - xk * (1.0 / 120.0 - xk / 720.0))))
-            if xk >= _SLOPE_SERIES_BELOW:
-                factor_slope = (-e - xk * math.exp(-xk)) / (xk * xk)
-            else:
-                factor_slope = 0.5 - xk * (1.0 / 3.0 - xk * (1.0 / 8.0 - xk / 30.0))
+            bracket, factor_slope = bracket_and_slope(abs(s) * length[w] / shear[w])
             thrust = ideal[w] * (_sign(s) * bracket)
             slope_h = ideal[w] * factor_slope * (length[w] / shear[w])
             aa = slope_h * ds_du * r
