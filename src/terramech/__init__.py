@@ -8,7 +8,9 @@ from . import formulas, sim
 from .contact import ContactState, WheelSoilContact
 from .errors import ConfigError, ParameterError, SimulationError, TerramechError
 from .formulas import slip_ratio
+from .gradeability import GradeabilityResult, gradeability
 from .resistance import WheelForces, WheelResistance
+from .rig import RigResult, rig
 from .run import run_batch, run_scenario
 from .sim.results import RunResult, load_result
 from .soil import SoilParameter, soil_presets
@@ -19,7 +21,9 @@ __version__ = "0.1.0"
 __all__ = [
     "ConfigError",
     "ContactState",
+    "GradeabilityResult",
     "ParameterError",
+    "RigResult",
     "RunResult",
     "SimulationError",
     "SoilParameter",
@@ -29,8 +33,10 @@ __all__ = [
     "WheelResistance",
     "WheelSoilContact",
     "formulas",
+    "gradeability",
     "sim",
     "load_result",
+    "rig",
     "run_batch",
     "run_scenario",
     "slip_ratio",

@@ -1,0 +1,124 @@
+"""``terramech gradeability [SCENARIO] [--set KEY=VALUE ...]``: the steepest slope a rover climbs."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from ..gradeability import DEFAULT_SCENARIO
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers) -> None:
+    """Add ``terramech gradeability`` to the command line."""
+    parser = subparsers.add_parser(
+        "gradeability",
+        help="the steepest constant slope a scenario's rover climbs at steady speed",
+        description=(
+            "The steepest constant slope the scenario's rover climbs at a steady speed on its soil: every "
+            "wheel's thrust (the soil's most, H at slip 1, or the motor's stall torque over the radius, "
+            "whichever is less) against its motion resistance plus m g sin(slope), with the loads moved to the "
+            "rear axle by the climb. Says whether the soil's traction or the motor binds."),
+        epilog="Bad values exit with status 2 and one line naming the key or option.")
+    parser.add_argument("scenario", nargs="?", default=DEFAULT_SCENARIO, metavar="SCENARIO",
+                        help=f"built-in scenario name or TOML file (default: {DEFAULT_SCENARIO})")
+    parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                        help='override a config key by its dotted name, e.g. --set rover.mass="900 kg"')
+    parser.add_argument("--soil-zone", default="0", metavar="INDEX",
+                        help="the soil zone (terrain.soil.INDEX) to climb on (default: %(default)s, the first)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object (SI, radians) instead of a table")
+    parser.add_argument("--plot", metavar="FILE.png", help="also draw available and required drawbar pull "
+                                                            "against slope")
+    parser.set_defaults(handler=run)
+
+
+def _zone(text: str) -> int:
+    from . import UsageError
+
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0 or str(value) != text.strip():
+        raise UsageError(f"terramech gradeability: error: --soil-zone {text!r} must be a whole number >= 0 "
+                         "(0 is the first [[terrain.soil]] zone)")
+    return value
+
+
+def run(args) -> int:
+    """Handler of ``terramech gradeability``."""
+    from ..errors import ParameterError
+    from ..gradeability import gradeability
+    from . import UsageError
+
+    zone = _zone(args.soil_zone)
+    try:
+        result = gradeability(args.scenario, args.overrides, soil_zone=zone)
+    except ParameterError as error:
+        if error.field != "soil_zone":
+            raise
+        raise UsageError(f"terramech gradeability: error: --soil-zone {args.soil_zone!r}: "
+                         f"{str(error).split(': ', 1)[1]}") from None
+    if args.plot:
+        _plot(result, args)
+    if args.json:
+        print(json.dumps(result.as_dict(), indent=2))
+    else:
+        print(format_report(result))
+        if args.plot:
+            print(f"\nplot: {args.plot}")
+    return 0
+
+
+def _limit(angle, assumption) -> str:
+    if angle is None:
+        return f"none below 89 deg ({assumption})"
+    return f"{math.degrees(angle):.3f} deg ({assumption})"
+
+
+def format_report(result) -> str:
+    """The table printed by ``terramech gradeability``."""
+    rows = [
+        ("scenario", result.scenario),
+        ("soil", f"{result.soil} (terrain.soil.{result.soil_zone})"),
+        ("rover", f"m = {result.mass:g} kg, g = {result.gravity:g} m/s^2, weight {result.mass * result.gravity:.5g} N"),
+        ("max slope", f"{result.max_slope_deg:.3f} deg ({result.max_slope:.5f} rad, grade "
+                      f"{100 * math.tan(result.max_slope):.1f} %)"),
+        ("limited by", result.limited_by),
+        ("soil limit only", _limit(result.traction_limit_slope, "an unlimited motor")),
+        ("motor limit only", _limit(result.motor_limit_slope, "unlimited traction")),
+    ]
+    width = max(len(k) for k, _ in rows)
+    lines = [f"{k:<{width}}  {v}" for k, v in rows]
+    if result.max_slope < 0.0:
+        lines.append("note: the rover cannot drive on level ground here; it moves only down slopes steeper "
+                     f"than {-result.max_slope_deg:.3f} deg")
+    lines.append("")
+    lines.append("at the max slope, per wheel [N]:")
+    header = f"  {'wheel':<12} {'load W':>9} {'resist. R':>10} {'H(1)':>9} {'T_stall/r':>10} {'thrust':>9}  limit"
+    lines.append(header)
+    for w in result.wheels:
+        lines.append(f"  {w['name']:<12} {w['normal_load']:>9.2f} {w['motion_resistance']:>10.2f} "
+                     f"{w['max_tractive_force']:>9.2f} {w['motor_thrust']:>10.2f} {w['available_thrust']:>9.2f}  "
+                     f"{w['limited_by']}")
+    return "\n".join(lines)
+
+
+def _plot(result, args) -> None:
+    from .. import plotting
+    from . import UsageError
+
+    try:
+        result.plot(args.plot)
+    except ImportError as error:
+        if str(error) != plotting.MISSING_MATPLOTLIB:
+            raise
+        raise UsageError("terramech gradeability: error: --plot needs matplotlib, which is not installed; "
+                         'pip install "terramech[plot]"') from None
+    except ValueError as error:
+        raise UsageError(f"terramech gradeability: error: --plot {error}") from None
+    except OSError as error:
+        reason = error.strerror or str(error)
+        raise UsageError(f"terramech gradeability: error: --plot {args.plot!r}: cannot write the plot: "
+                         f"{reason}") from None
