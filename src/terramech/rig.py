@@ -20,8 +20,9 @@ Definitions (each curve is one normal load):
   is T = r H, the same balance the rover simulator integrates; negative when braking; [N m]
 * ``sinkage`` z, eq. (8): in the paper's model it depends on the load, not the slip; [m]
 * ``tractive_efficiency`` eta = DP V / (T omega), drawbar power over the power into
-  the axle (Wong 2008, ch. 4, the tractive efficiency of a wheel, eta_d = F_d V / (M omega)).  With V = omega r (1 - s) (eq. 22)
-  and T = r H this is eta = (DP / H)(1 - s) for driving slips s in (0, 1], and 0
+  the axle (Wong 2008, ch. 4, the tractive efficiency of a wheel, eta_d = F_d V / (M omega)).
+  With V = omega r (1 - s) (eq. 22) and T = r H this is eta = (DP / H)(1 - s) for
+  driving slips s in (0, 1], and 0
   where DP <= 0 or T <= 0 (no useful output, or a braked wheel). [-]
 
 Two points of each curve are found on the exact formula, not on the grid:
