@@ -111,6 +111,9 @@ CASES = (
     ("20 grousers, 2 cm high", "apollo15-traverse",
      ("rover.wheel.grouser_count=20", 'rover.wheel.grouser_height="2 cm"')),
     ("Lunar Sourcebook soil", "apollo15-traverse", ('terrain.soil.0.preset="lunar-sourcebook"',)),
+    ("three axles, 0, 1.145 and 2.29 m", "apollo15-traverse",
+     ('rover.axles=[{position="0 m"}, {position="1.145 m"}, {position="2.29 m"}]',)),
+    ("front axle undriven", "apollo15-traverse", ("rover.axles.1.driven=false",)),
 )
 
 
@@ -180,8 +183,8 @@ def _closer_overrides(max_slope_deg, offset, run_up):
     slope = max_slope_deg + offset
     if not run_up:
         return check_overrides(max_slope_deg, offset)
-    return [f'terrain.segments=[{{length="5 m", slope="0 deg"}}, {{length="60 m", slope="{slope!r} deg"}}]',
-            'simulation.time_limit="4 h"', 'controller.target_speed="0.3 m/s"', "controller.stops=[]"]
+    return [f'terrain.segments=[{{length="5 m", slope="0 deg"}}, {{length="20 m", slope="{slope!r} deg"}}]',
+            'simulation.time_limit="1.5 h"', 'controller.target_speed="0.3 m/s"', "controller.stops=[]"]
 
 
 def gradeability_closer() -> str:

@@ -219,8 +219,11 @@ def gradeability(scenario: str = DEFAULT_SCENARIO, overrides=(), *, soil_zone: i
         maximum (see the module docstring).
     """
     from .config import batch_model, load_scenario
-    from .errors import ParameterError
+    from .errors import ConfigError, ParameterError
 
+    if isinstance(overrides, str):
+        raise ConfigError([f"overrides must be a list of KEY=VALUE strings, not one string ({overrides!r}); "
+                           f"write [{overrides!r}]"], source="gradeability")
     config, label = load_scenario(scenario, list(overrides))
     model, _ = batch_model([config], label)
     zones = model.terrain.zones

@@ -116,6 +116,8 @@ SIM_CASES = [
     ("weak-motor", [WEAK_MOTOR]),
     ("grousers", GROUSERS),
     ("sourcebook-soil", [SOURCEBOOK]),
+    ("three-axles", ['rover.axles=[{position="0 m"}, {position="1.145 m"}, {position="2.29 m"}]']),
+    ("front-undriven", ["rover.axles.1.driven=false"]),   # a negative max slope: it needs a descent
 ]
 
 
@@ -127,6 +129,7 @@ def constant_slope(slope_deg):
 
 
 def test_simulator_climbs_half_a_degree_below_and_not_half_a_degree_above():
+    """`terramech run` from rest on 40 m of constant slope, 0.5 deg either side of the max slope."""
     runs, expected = [], []
     for label, overrides in SIM_CASES:
         g = tm.gradeability("apollo15-traverse", overrides)
@@ -136,10 +139,12 @@ def test_simulator_climbs_half_a_degree_below_and_not_half_a_degree_above():
     limited = {label: g.limited_by for label, g, _ in expected}
     assert limited["weak-motor"] == "motor"
     assert {v for k, v in limited.items() if k != "weak-motor"} == {"traction"}
+    assert [g.max_slope < 0 for label, g, _ in expected[::2]] == [label == "front-undriven"
+                                                                 for label, _ in SIM_CASES]
     for (label, g, offset), outcome in zip(expected, tm.run_batch(runs)):
         summary = outcome["summary"]
         # the run ends when the front axle reaches the end: 40 m cos(slope) less the front axle's
-        # offset from the centre of mass (1.147 m)
+        # offset from the centre of mass (1.147 m in every case)
         end = 40.0 * math.cos(math.radians(g.max_slope_deg + offset)) - 1.147
         if offset < 0:
             assert summary["termination"] == "completed", (label, summary)
@@ -151,6 +156,11 @@ def test_simulator_climbs_half_a_degree_below_and_not_half_a_degree_above():
 
 
 # ----------------------------------------------------------------------------- command line
+
+
+def test_overrides_must_be_a_list():
+    with pytest.raises(tm.ConfigError, match="list of KEY=VALUE"):
+        tm.gradeability("apollo15-traverse", 'rover.mass="900 kg"')
 
 
 def test_json_has_the_keys_and_agrees_with_the_python_api(capsys):
