@@ -227,7 +227,8 @@ def gradeability(scenario: str = DEFAULT_SCENARIO, overrides=(), *, soil_zone: i
     config, label = load_scenario(scenario, list(overrides))
     model, _ = batch_model([config], label)
     zones = model.terrain.zones
-    if isinstance(soil_zone, bool) or int(soil_zone) != soil_zone or not 0 <= soil_zone < len(zones):
+    if isinstance(soil_zone, bool) or not isinstance(soil_zone, (int, np.integer)) \
+            or not 0 <= soil_zone < len(zones):
         raise ParameterError(f"soil_zone = {soil_zone!r}: {label} has {len(zones)} soil "
                              f"zone{'s' if len(zones) > 1 else ''} (terrain.soil.0 to terrain.soil.{len(zones) - 1}); "
                              f"give an index 0 to {len(zones) - 1}", field="soil_zone", value=soil_zone)

@@ -104,8 +104,9 @@ def test_a_soil_the_rover_cannot_cross_gives_a_negative_max_slope():
     assert soft.max_slope < 0.0
     residual_level = soft.curves([0.0])
     assert residual_level["available"][0] < residual_level["required"][0]
-    with pytest.raises(tm.ParameterError, match="soil_zone"):
-        tm.gradeability("soft-soil", soil_zone=2)
+    for bad in (2, -1, 0.5, "1"):
+        with pytest.raises(tm.ParameterError, match="soil_zone"):
+            tm.gradeability("soft-soil", soil_zone=bad)
 
 
 # ----------------------------------------------------------------------------- the simulator agrees

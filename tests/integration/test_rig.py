@@ -217,6 +217,16 @@ def test_the_sweep_is_vectorised_not_a_loop_over_slips(monkeypatch):
     assert max(calls) == 100_000
 
 
+def test_rig_takes_every_wheel_and_soil_option_of_terramech_wheel():
+    from terramech.cli import build_parser
+
+    subcommands = next(a for a in build_parser()._actions if a.dest == "command").choices
+    options = {name: {o for a in subcommands[name]._actions for o in a.option_strings} for name in ("wheel", "rig")}
+    only_wheel = options["wheel"] - options["rig"]
+    assert only_wheel == {"--slip"}                      # the rig sweeps the slip
+    assert options["rig"] - options["wheel"] == {"--points", "--csv"}
+
+
 def test_table_report_lists_each_load(capsys):
     assert main(["rig", "--load", "283.5 N", "--load", "450 N", "--points", "11"]) == 0
     out, err = capsys.readouterr()
