@@ -135,10 +135,11 @@ CURVE_KEYS = ["normal_load", "slip", "drawbar_pull", "drawbar_pull_coefficient",
 
 # The rig evaluates the formulas on numpy arrays, `terramech wheel` on Python floats through `math`.
 # numpy's vectorised exp/log/pow may differ from libm in the last bit; through the formulas that is a
-# few ulp.  1e-12 relative (with a 1e-12 N floor for values that are 0 on one side) allows that and
-# nothing more.
+# few ulp (measured: 98 % of 9648 values bit-identical, the worst 9e-14 relative, a drawbar pull
+# near its zero).  1e-12 relative allows that and nothing more; the drawbar pull, a difference H - R
+# that crosses zero, is held to 1e-12 of the size of its terms, the only scale its rounding has.
 AGREE_RTOL = 1e-12
-AGREE_ATOL = 1e-12
+AGREE_ATOL = 1e-12   # [N] for values that are exactly 0 on one side (H at s = 0)
 
 
 @pytest.mark.parametrize("options", [
@@ -168,8 +169,14 @@ def test_every_point_equals_terramech_wheel(capsys, options):
                 "sinkage": ref["sinkage"],
             }
             assert curve["normal_load"] == ref["normal_load"]
+            terms = abs(ref["tractive_force"]) + abs(ref["total_resistance"])
             for name, value in expected.items():
-                assert_allclose(curve[name][j], value, rtol=AGREE_RTOL, atol=AGREE_ATOL, err_msg=f"{name} s={slip}")
+                atol = AGREE_ATOL
+                if name == "drawbar_pull":
+                    atol = AGREE_RTOL * terms
+                elif name == "drawbar_pull_coefficient":
+                    atol = AGREE_RTOL * terms / ref["normal_load"]
+                assert_allclose(curve[name][j], value, rtol=AGREE_RTOL, atol=atol, err_msg=f"{name} s={slip}")
             eta = (ref["drawbar_pull"] / ref["tractive_force"] * (1 - slip)
                    if slip > 0 and ref["drawbar_pull"] > 0 and ref["tractive_force"] > 0 else 0.0)
             assert_allclose(curve["tractive_efficiency"][j], eta, rtol=AGREE_RTOL, atol=AGREE_ATOL)
