@@ -14,6 +14,8 @@ every value in SI with its unit), which reproduces the run exactly.
 
 from __future__ import annotations
 
+import copy
+import functools
 import math
 import tomllib
 from importlib import resources
@@ -259,7 +261,8 @@ class SimulationConfig(_Section):
     stuck_speed: Q("m/s", gt=0) = 0.01
     record_every: Annotated[Count, Field(ge=1)] = 1
     slip_speed_floor: Q("m/s", gt=0) = 0.01
-    newton_iterations: Annotated[Count, Field(ge=1, le=50)] = 2
+    newton_tolerance: Q("m/s", gt=0, le=1e-3) = 1e-9
+    newton_max_iterations: Annotated[Count, Field(ge=1, le=1000)] = 30
 
 
 class ScenarioConfig(_Section):
@@ -275,6 +278,11 @@ class ScenarioConfig(_Section):
 
 def builtin_scenarios() -> dict[str, Path]:
     """Built-in scenario names and their TOML files."""
+    return dict(_builtin_scenarios())
+
+
+@functools.cache
+def _builtin_scenarios() -> dict[str, Path]:
     folder = resources.files("terramech.data") / "scenarios"
     return {Path(p.name).stem: Path(str(p)) for p in sorted(folder.iterdir(), key=lambda p: p.name)
             if p.name.endswith(".toml")}
@@ -343,9 +351,25 @@ def load_scenario(name_or_path: str, overrides: list[str] = ()) -> tuple[Scenari
     """Read, override and validate a scenario; returns (config, label used in messages)."""
     path = scenario_path(name_or_path)
     label = path.name if path.parent.name == "scenarios" else str(path)
-    data = read_toml(path, label)
+    try:
+        stamp = _stamp(path)
+    except OSError as error:
+        raise ConfigError([f"cannot read: {error.strerror or error}"], source=label) from None
+    data = copy.deepcopy(_parsed_toml(path, *stamp, label))
     data = apply_overrides(data, list(overrides), source=label)
     return validate(data, label), label
+
+
+def _stamp(path: Path) -> tuple:
+    """What identifies a file's content for the parse cache: modification time and size."""
+    stat = path.stat()
+    return stat.st_mtime_ns, stat.st_size
+
+
+@functools.lru_cache(maxsize=64)
+def _parsed_toml(path: Path, mtime_ns: int, size: int, label: str) -> dict:
+    """The parsed TOML of ``path`` (cached by content stamp: a batch reads one scenario a thousand times)."""
+    return read_toml(path, label)
 
 
 def read_toml(path: Path, label: str | None = None) -> dict:
@@ -597,7 +621,7 @@ def _recording_problems(config: ScenarioConfig, steps: int) -> list[str]:
     except ImportError:  # the simulator checks on its own
         return []
     every = config.simulation.record_every
-    rows = steps // every + 1
+    rows = -(-steps // every)  # ceil, as the simulator counts them
     wheels = sum(a.wheels for a in config.rover.axles)
     size = rows * (len(ROVER_CHANNELS) + wheels * len(WHEEL_CHANNELS)) * 8
     if size <= RECORD_LIMIT:
@@ -811,12 +835,33 @@ def build(config: ScenarioConfig, label: str = "config"):
 
 
 def batch_model(configs, label: str = "config"):
-    """One BatchModel for several validated configs sharing terrain, speed profile and axle layout."""
+    """One BatchModel for several validated configs that differ only in rover and controller.
+
+    The configs must share terrain, speed profile and stops, simulation settings and axle
+    layout, since a BatchModel holds one of each: anything else is refused (a ConfigError
+    naming the section that differs), never merged.  For runs that differ in anything,
+    use :func:`terramech.run_batch`.
+    """
     from .sim import BatchModel
 
+    configs = list(configs)
+    first = configs[0]
+    shared = {"terrain": first.terrain, "simulation": first.simulation,
+              "controller speed profile and stops": (first.controller.target_speed, first.controller.speed_profile,
+                                                     first.controller.stops)}
+    for i, c in enumerate(configs[1:], start=1):
+        other = {"terrain": c.terrain, "simulation": c.simulation,
+                 "controller speed profile and stops": (c.controller.target_speed, c.controller.speed_profile,
+                                                        c.controller.stops)}
+        differ = [name for name in shared if shared[name] != other[name]]
+        if differ:
+            raise ConfigError([f"config {i} ({c.scenario.name}) differs from config 0 in its {', '.join(differ)}; "
+                               "one batch model holds one of each: run such studies with terramech.run_batch"],
+                              source=label)
     built = [build(c, label) for c in configs]
-    first = configs[0].simulation
+    sim = first.simulation
     return BatchModel.from_rovers(
         [b[0] for b in built], [b[1] for b in built], built[0][2], built[0][3],
-        slip_speed_floor=first.slip_speed_floor, moving_speed=first.stuck_speed,
-        newton_iterations=first.newton_iterations, names=[c.scenario.name for c in configs]), built[0][4]
+        slip_speed_floor=sim.slip_speed_floor, moving_speed=sim.stuck_speed,
+        newton_tolerance=sim.newton_tolerance, newton_max_iterations=sim.newton_max_iterations,
+        names=[c.scenario.name for c in configs]), built[0][4]

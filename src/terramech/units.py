@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import re
-from functools import cache
+from functools import cache, lru_cache
 
 from .errors import ParameterError
 
@@ -80,7 +80,9 @@ def to_si(value, unit: str, *, field: str = "value", where: str = "") -> float:
                 field=field, value=value)
         magnitude = float(value)
     elif isinstance(value, str):
-        magnitude = _parse(value, unit, dimensionless, field, prefix)
+        magnitude = _in_unit_itself(value, unit)
+        if magnitude is None:
+            magnitude = _parse(value, unit, dimensionless, field, prefix)
     else:
         raise ParameterError(
             f"{prefix}{field} = {value!r} must be a number or a quantity string such as \"2 cm\"",
@@ -90,7 +92,25 @@ def to_si(value, unit: str, *, field: str = "value", where: str = "") -> float:
     return magnitude
 
 
+_PLAIN = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s+(\S+)\s*")
+
+
+def _in_unit_itself(text: str, unit: str):
+    """``float`` of ``"653.2 kg"`` when its unit is written exactly as ``unit`` (``"kg"``, ``"m/s"``), else None.
+
+    No conversion happens, so nothing can differ from pint's answer; it spares a batch of
+    thousands of runs pint's parser for values that need none.
+    """
+    match = _PLAIN.fullmatch(text)
+    if match is None or match.group(2) != unit or not unit:
+        return None
+    return float(match.group(1))
+
+
+@lru_cache(maxsize=16384)
 def _parse(text: str, unit: str, dimensionless: bool, field: str, prefix: str) -> float:
+    """The magnitude of ``text`` in ``unit``; memoised (a batch of runs repeats the same strings, and pint's
+    parser takes about a millisecond a value).  Errors are raised, never cached."""
     import pint
 
     unreadable = ParameterError(

@@ -145,11 +145,11 @@ SET_CASES = {
                                     "[rover] com_position = 5 m is outside the wheelbase"),
     "no driven axle": (["rover.axles.0.driven=false", "rover.axles.1.driven=false"],
                        "[rover.axles] no axle is driven (every axle has driven = false)"),
-    # 9000 s / 0.1 ms = 9e7 steps (within the budget), every one recorded: 9e7 + 1 rows x 43 channels x 8 B
+    # 9000 s / 0.1 ms = 9e7 steps (within the budget), every one recorded: 9e7 rows x 43 channels x 8 B
     # = 3.1e10 B = 28.8 GiB, above the 4 GiB limit
     "recording too big": (['simulation.time_step="0.1 ms"', 'simulation.time_limit="9000 s"',
                            "simulation.record_every=1"],
-                          "[simulation] record_every = 1: recording 90000001 rows would take about 28.8 GiB"),
+                          "[simulation] record_every = 1: recording 90000000 rows would take about 28.8 GiB"),
     "preset without unit_weight": (['terrain.soil.0.preset="hit-lss1-simulant"'],
                                    "[terrain.soil.0] preset 'hit-lss1-simulant' has no unit_weight"),
     "grousers without a count": (['rover.wheel.grouser_height="2 cm"'],

@@ -198,7 +198,8 @@ def test_run_result_repr_is_one_short_line(written):
 def test_batch_result_repr_is_one_short_line(written):
     outcome, _ = written
     text = repr(outcome["result"])
-    assert text == "BatchResult(apollo15-traverse: time_limit; 10 recorded rows)"  # 10 rows, as above
+    (name,) = outcome["result"].names  # the run's label, as the batch names it
+    assert text == f"BatchResult({name}: time_limit; 10 recorded rows)"  # 10 rows, as above
 
 
 def test_to_pandas_without_pandas_says_how_to_install(written, monkeypatch):
