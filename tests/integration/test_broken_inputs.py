@@ -239,6 +239,19 @@ def test_broken_wheel_option(capsys, tmp_path, case):
     assert_clean_error(capsys, tmp_path, ["wheel", *argv], needle)
 
 
+@pytest.mark.parametrize("argv", [["wheel", "--plot", ""], ["rig", "--csv", ""], ["rig", "--plot", " "],
+                                  ["gradeability", "--plot", ""]], ids=lambda argv: " ".join(argv[:2]))
+def test_empty_file_option(capsys, tmp_path, argv):
+    assert_clean_error(capsys, tmp_path, argv, f"{argv[1]} {argv[2]!r} is an empty path")
+
+
+@pytest.mark.parametrize("argv", [["rig", "--load", "1e300 N"], ["rig", "--load", "283.5 N", "--load", "1e308 N"],
+                                  ["gradeability", "--set", 'rover.gravity="1e300 m/s^2"']],
+                         ids=["rig load 1e300 N", "rig second load 1e308 N", "gradeability gravity 1e300"])
+def test_other_commands_refuse_absurd_values(capsys, tmp_path, argv):
+    assert_clean_error(capsys, tmp_path, argv, "--load '1e" if argv[0] == "rig" else "[rover] gravity")
+
+
 def test_scenarios_show_unknown(capsys, tmp_path):
     assert_clean_error(capsys, tmp_path, ["scenarios", "--show", "apollo15-travers"],
                        "--show 'apollo15-travers' is not a built-in scenario; did you mean 'apollo15-traverse'?")

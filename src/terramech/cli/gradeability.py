@@ -51,7 +51,9 @@ def run(args) -> int:
     from ..errors import ParameterError
     from ..gradeability import gradeability
     from . import UsageError
+    from .wheel import refuse_empty_paths
 
+    refuse_empty_paths(args, "gradeability", ("plot",))
     zone = _zone(args.soil_zone)
     try:
         result = gradeability(args.scenario, args.overrides, soil_zone=zone)

@@ -206,6 +206,7 @@ def format_report(result, args) -> str:
 
 def run(args) -> int:
     """Handler of ``terramech rig``."""
+    wheel_cli.refuse_empty_paths(args, "rig", ("csv", "plot"))
     result = evaluate(args)
     if args.csv:
         _write(lambda: write_csv(result, args.csv), "--csv", args.csv)

@@ -13,6 +13,7 @@ import json
 import math
 import re
 
+from ..contact import MAX_WHEEL_LOAD
 from ..errors import ParameterError, suggest
 from ..units import to_si
 
@@ -201,6 +202,10 @@ def build(args):
             overrides[dest] = to_si(value, unit, field=flag)
 
     normal_load = to_si(args.load, "N", field="--load")
+    if normal_load > MAX_WHEEL_LOAD:
+        raise ParameterError(f"--load {args.load!r} is above {MAX_WHEEL_LOAD:.0e} N, 10 000 times the load on a "
+                             "tyre of the largest mining trucks; check the unit (N, not kN or kg)",
+                             field="--load", value=args.load)
     if normal_load < 0.0:
         raise ParameterError(f"--load {args.load!r} is negative; the normal load on a wheel is >= 0 N "
                              "(0 N: the wheel is off the ground)", field="--load", value=args.load)
@@ -354,6 +359,7 @@ def format_report(forces, resistance, args) -> str:
 
 def run(args) -> int:
     """Handler of ``terramech wheel``."""
+    refuse_empty_paths(args, "wheel", ("plot",))
     resistance, forces = evaluate(args)
     if args.plot:
         _plot(resistance, forces, args)
@@ -383,3 +389,14 @@ def _plot(resistance, forces, args) -> None:
     except OSError as error:
         reason = error.strerror or str(error)
         raise UsageError(f"terramech wheel: error: --plot {args.plot!r}: cannot write the plot: {reason}") from None
+
+
+def refuse_empty_paths(args, command: str, options) -> None:
+    """``--plot ""`` names no file: an error, not an option silently ignored."""
+    from . import UsageError
+
+    for option in options:
+        value = getattr(args, option, None)
+        if value is not None and not value.strip():
+            raise UsageError(f"terramech {command}: error: --{option} {value!r} is an empty path; give a file name, "
+                             f"e.g. --{option} out.{'csv' if option == 'csv' else 'png'}")
