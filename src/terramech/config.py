@@ -514,8 +514,9 @@ _PLAUSIBLE = {
 
 def _plausible(section: str, model: BaseModel) -> list[str]:
     problems = []
-    for key, (unit, low, high, why) in _PLAUSIBLE.items():
-        value = getattr(model, key, None)
+    for key in _PLAUSIBLE.keys() & type(model).model_fields.keys():
+        unit, low, high, why = _PLAUSIBLE[key]
+        value = getattr(model, key)
         if value is not None and not low <= value <= high:
             problems.append(f"[{section}] {key} = {_q(value, unit).strip()} is outside the plausible range "
                             f"{low:g} to {high:g} {unit}".rstrip() + f" ({why}); check the unit")
@@ -638,8 +639,6 @@ _NEEDED_SOIL = (("unit_weight", "N/m^3", "the safe load (eq. 11) and bulldozing 
 
 
 def _soil_problems(section: str, zone: SoilZoneConfig) -> list[str]:
-    from .soil import SoilParameter
-
     problems = []
     try:
         values = zone.soil_values()
@@ -653,7 +652,7 @@ def _soil_problems(section: str, zone: SoilZoneConfig) -> list[str]:
     if problems:
         return problems
     try:
-        SoilParameter(**values)
+        _checked_soil(tuple(sorted(values.items())))
     except ParameterError as error:
         raw = getattr(zone, error.field, None) if error.field else None
         field = SoilZoneConfig.model_fields.get(error.field or "")
@@ -661,6 +660,14 @@ def _soil_problems(section: str, zone: SoilZoneConfig) -> list[str]:
             raw = _q(raw, (_unit_of(field) or "").replace("*", " ")).strip()
         problems.append(f"[{section}] {_api_to_toml(error, raw)}")
     return problems
+
+
+@functools.lru_cache(maxsize=256)
+def _checked_soil(items: tuple) -> None:
+    """SoilParameter's own checks of these values (cached: a batch checks the same soil many times)."""
+    from .soil import SoilParameter
+
+    SoilParameter(**dict(items))
 
 
 def _api_to_toml(error: ParameterError, raw) -> str:
