@@ -185,3 +185,16 @@ def test_formatted_csv_is_what_percent_g_gives():
     assert header.startswith("time [s],position [m],elevation [m],speed [m/s]")
     assert first.split(",")[3] == "%.10g" % result.timeseries["speed"][0, 0]  # noqa: UP031 - the CSV's printf format
     assert first.split(",")[-1] == "roll"  # regime code 0
+
+
+def test_sigint_ignored_by_the_parent_stays_ignored(tmp_path):
+    # a shell starts a background job with SIGINT ignored; the run must keep ignoring it (POSIX
+    # convention, as Python itself does) and finish, while SIGTERM would still stop it
+    script = "import signal, sys\nsignal.signal(signal.SIGINT, signal.SIG_IGN)\n" + HOOKS.replace(
+        "import os, signal, sys\n", "import os\n", 1)
+    out = tmp_path / "result"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    done = subprocess.run([sys.executable, "-c", script, "SIGINT", "mid-run", "run", "--out", str(out), "--quiet",
+                           "--no-plots", *SHORT], capture_output=True, text=True, timeout=120, cwd=tmp_path, env=env)
+    assert done.returncode == 0, done.stderr
+    assert results.load_result(out).summary["duration"] == pytest.approx(2.0, rel=1e-12)  # 100 x 20 ms, complete

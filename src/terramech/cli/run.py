@@ -39,7 +39,7 @@ def handle(args) -> int:
 
     if args.out is not None and not args.out.strip():
         raise UsageError(f"terramech run: error: --out {args.out!r} is an empty path; give a results directory, "
-                         "e.g. --out results/run1 (or leave --out out for terramech-out/SCENARIO)")
+                         "e.g. --out results/run1 (or omit --out for terramech-out/SCENARIO)")
     name = _scenario_name(args.scenario)
     out = Path(args.out) if args.out else Path("terramech-out") / name
     show = not args.quiet and sys.stderr.isatty()
