@@ -216,8 +216,9 @@ def test_check_writable_refuses_an_empty_path():
         results.check_writable("")
 
 
-def test_eight_terramech_runs_into_one_out(tmp_path):
-    # the whole command, eight at once (0.2 s of simulated time each): all succeed, one result stays
+def test_four_terramech_runs_into_one_out(tmp_path):
+    # the whole command, four at once (0.2 s of simulated time each): all succeed, one result stays.
+    # Four, not eight: each process spends ~3 s of CPU importing, and eight writers are tested above.
     import os
     import subprocess
 
@@ -225,8 +226,8 @@ def test_eight_terramech_runs_into_one_out(tmp_path):
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
     runs = [subprocess.Popen([sys.executable, "-m", "terramech", "run", "--quiet", "--no-plots", "--out", str(out),
                               "--set", 'simulation.time_limit="0.2 s"', "--set", f'scenario.name="writer-{i}"'],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env) for i in range(8)]
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env) for i in range(4)]
     errors = [run.communicate(timeout=300)[1] for run in runs]
-    assert [run.returncode for run in runs] == [0] * 8, errors
-    assert terramech.load_result(out).summary["scenario"] in {f"writer-{i}" for i in range(8)}
+    assert [run.returncode for run in runs] == [0] * 4, errors
+    assert terramech.load_result(out).summary["scenario"] in {f"writer-{i}" for i in range(4)}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["result"]
