@@ -231,3 +231,12 @@ def test_four_terramech_runs_into_one_out(tmp_path):
     assert [run.returncode for run in runs] == [0] * 4, errors
     assert terramech.load_result(out).summary["scenario"] in {f"writer-{i}" for i in range(4)}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["result"]
+
+
+@pytest.mark.parametrize("out", ["", "sub/.."])
+def test_write_run_refuses_a_path_without_a_name(written, tmp_path, monkeypatch, out):
+    outcome, _ = written
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ResultError, match="names no results directory of its own"):
+        results.write_run(out, outcome["summary"], outcome["result"], "", plots=False)
+    assert list(tmp_path.iterdir()) == []

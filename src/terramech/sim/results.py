@@ -125,7 +125,11 @@ def write_run(out: Path, summary: dict, result, config_toml: str, *, index: int 
     the new one, nothing in between and no hidden directory.
     """
     from .. import __version__
+    from ..errors import ResultError
 
+    if str(out) == "" or Path(out).name in ("", ".", ".."):
+        raise ResultError(f"{str(out)!r} names no results directory of its own; give a directory name",
+                          path=out)
     out = Path(out)
     check_replaceable(out)
     out.parent.mkdir(parents=True, exist_ok=True)
