@@ -255,7 +255,10 @@ def _directory_lock(folder: Path):
         return
     fd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
     try:
-        fcntl.flock(fd, fcntl.LOCK_EX)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        except OSError:  # a file system without flock (some network mounts): the renames still refuse
+            pass         # to overwrite a non-empty directory, so a lost race fails instead of mixing
         yield
     finally:
         os.close(fd)  # releases the lock
