@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
 
 from ..errors import TerramechError
@@ -54,9 +55,10 @@ def build_parser() -> ArgumentParser:
 
 def main(argv=None) -> int:
     """Entry point of the ``terramech`` console script; returns the exit status."""
-    parser = build_parser()
     args = None
+    sigterm = _sigterm_as_interrupt()  # from here on, before the subcommands are even imported
     try:
+        parser = build_parser()
         args = parser.parse_args(argv)
         if not getattr(args, "handler", None):
             parser.print_help(sys.stderr)
@@ -70,8 +72,29 @@ def main(argv=None) -> int:
         for line in str(error).splitlines() or [""]:
             print(f"{prog}: error: {line}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("terramech: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as stop:
+        signum = getattr(stop, "signum", signal.SIGINT)
+        what = "interrupted" if signum == signal.SIGINT else f"stopped by {signal.Signals(signum).name}"
+        print(f"terramech: {what}", file=sys.stderr)
+        return 128 + int(signum)
     except BrokenPipeError:
         return 0
+    finally:
+        if sigterm is not None:
+            signal.signal(signal.SIGTERM, sigterm)
+
+
+def _sigterm_as_interrupt():
+    """Make SIGTERM raise like Ctrl-C (exit 143 after the same clean-up); returns the handler it replaced."""
+    from ..sim.results import Stopped
+
+    def stop(signum, frame):
+        raise Stopped(signum)
+
+    term = getattr(signal, "SIGTERM", None)
+    if term is None or signal.getsignal(term) is signal.SIG_IGN:
+        return None
+    try:
+        return signal.signal(term, stop)
+    except ValueError:  # not the main thread
+        return None
