@@ -201,11 +201,11 @@ def _chassis_slope(model: BatchModel, x):
     front = x + offsets[:, -1]
     rear = x + offsets[:, 0]
     terrain = model.terrain
-    return np.arctan((terrain.elevation_at(front) - terrain.elevation_at(rear)) / (front - rear))
+    return np.arctan((terrain.ground_at(front) - terrain.ground_at(rear)) / (front - rear))
 
 
-def _implicit_step(model, v, omega, demand, brake, ideal, length, shear_modulus, total_resistance, gravity_force,
-                   dt):
+def _implicit_step(model, v, omega, demand, brake, ideal, length, shear_modulus, resistance_forward,
+                   resistance_backward, gravity_force, dt):
     """Backward Euler for (V, omega) by semi-smooth Newton; returns (V+, omega+).
 
     Linearised about the iterate, H+ = H + a (omega+ - omega_k) - c (V+ - V_k) with
@@ -223,6 +223,7 @@ def _implicit_step(model, v, omega, demand, brake, ideal, length, shear_modulus,
     s_previous = None
     done = np.zeros(v.shape, dtype=bool)
     iterations = np.zeros(v.shape, dtype=np.int64)
+    pushed = np.zeros(v.shape)      # the last momentum balance before the resistances: its sign at rest
     for _ in range(model.newton_max_iterations):
         iterations += ~done
         s, ds_du, ds_dv = regularised_slip(v_new[:, None], omega_new * radius, model.slip_speed_floor)
@@ -252,17 +253,20 @@ def _implicit_step(model, v, omega, demand, brake, ideal, length, shear_modulus,
         alpha = np.where(free, (q0 - hold * np.sign(q_now)) / diag, 0.0)
         lhs = m + dt * _row_sum(c - a * beta)
         rhs = m * v + dt * (_row_sum(thrust - a * omega_new + c * v_new[:, None] + a * alpha) - gravity_force)
-        v_next = np.sign(rhs) * np.maximum(np.abs(rhs) - dt * total_resistance, 0.0) / lhs
+        # the resistances' Coulomb term, with its own value for each direction (the leading axle bulldozes)
+        ahead, behind = rhs - dt * resistance_forward, -rhs - dt * resistance_backward
+        v_next = np.where(ahead > 0.0, ahead / lhs, np.where(behind > 0.0, -behind / lhs, 0.0))
         q = q0 + dt * radius * c * v_next[:, None]
         omega_next = np.sign(q) * np.maximum(np.abs(q) - hold, 0.0) / diag
         # converged: no speed (chassis, or a rim's omega r) moved by more than the tolerance
         change = np.maximum(np.abs(v_next - v_new), (np.abs(omega_next - omega_new) * radius).max(axis=1))
+        pushed = np.where(done, pushed, rhs)
         v_new = np.where(done, v_new, v_next)
         omega_new = np.where(done[:, None], omega_new, omega_next)
         done |= change <= model.newton_tolerance
         if done.all():
             break
-    return v_new, omega_new, iterations, ~done
+    return v_new, omega_new, iterations, ~done, pushed
 
 
 def step(model: BatchModel, state: State, dt: float, active=None):
@@ -289,22 +293,32 @@ def step(model: BatchModel, state: State, dt: float, active=None):
     # --- loads and the soil's answer at this load (library: eqs. 7-27)
     load = normal_loads(model.weight, pitch, state.longitudinal_force, model.axle_offset, model.axle_stiffness,
                         model.com_height, model.wheels_per_axle)
-    leading_axle = np.where(v >= 0.0, model.axle_offset.shape[1] - 1, 0)
-    leading = model.wheel_axle[None, :] == leading_axle[:, None]
+    # the leading axle bulldozes (decision D13): the front one going forward, the rear one backward.  Which
+    # way the step goes is decided in the implicit step, so both end axles' bulldozing is evaluated here
+    front = model.wheel_axle == model.axle_offset.shape[1] - 1
+    rear = model.wheel_axle == 0
     # eq. (15)'s two coefficients, released and engaged, are the ends of the brake's range: a brake
     # applying a fraction of its torque adds that fraction of the difference (a coefficient that
     # jumped at the first newton-metre of braking made steady descents chatter, see docs)
     coefficient = wheel.rolling_coefficient + (wheel.braked_rolling_coefficient - wheel.rolling_coefficient) * (
         brake / np.where(model.brake_torque > 0.0, model.brake_torque, 1.0))
     forces = evaluate_forces(soil, SimpleNamespace(**{**vars(wheel), "rolling_coefficient": coefficient}), load,
-                             1.0, leading, False, broadcast=False)
-    resistance = forces.total_resistance
+                             1.0, np.broadcast_to(front | rear, load.shape), False, broadcast=False)
+    bulldozing_if_leading = forces.bulldozing
+    ahead = forces.compression + np.where(front, bulldozing_if_leading, 0.0) + forces.rolling
+    behind = forces.compression + np.where(rear, bulldozing_if_leading, 0.0) + forces.rolling
     ideal, length, shear_modulus = forces.ideal_tractive_force, forces.contact_length, soil.shear_modulus
     gravity_force = model.weight * np.sin(slope)
     # --- integrate: implicit step (backward Euler, semi-smooth Newton; see module docstring)
+    v_new, omega_new, iterations, capped, pushed = _implicit_step(
+        model, v, omega, demand, brake, ideal, length, shear_modulus, _row_sum(ahead), _row_sum(behind),
+        gravity_force, dt)
+    # the direction the rover moves, or at rest the one it is pushed: which axle leads, which resistance acts
+    forward = (v_new > 0.0) | ((v_new == 0.0) & (pushed >= 0.0))
+    leading = np.where(forward[:, None], front, rear)
+    resistance = np.where(forward[:, None], ahead, behind)
+    bulldozing = np.where(leading, bulldozing_if_leading, 0.0)
     total_resistance = _row_sum(resistance)
-    v_new, omega_new, iterations, capped = _implicit_step(model, v, omega, demand, brake, ideal, length,
-                                                          shear_modulus, total_resistance, gravity_force, dt)
     line = available_torque(model.stall_torque, omega_new, model.max_wheel_speed)
     motor = np.minimum(demand, line)
     motor_limited = (demand > line) & (model.stall_torque > 0.0)
@@ -332,7 +346,7 @@ def step(model: BatchModel, state: State, dt: float, active=None):
         "slope": slope, "target_speed": target,
         "normal_load": load, "sinkage": forces.sinkage, "slip": s, "tractive_force": thrust,
         "max_tractive_force": forces.max_tractive_force, "resistance": resistance,
-        "compression": forces.compression, "bulldozing": forces.bulldozing, "rolling": forces.rolling,
+        "compression": forces.compression, "bulldozing": bulldozing, "rolling": forces.rolling,
         "motor_torque": motor, "motor_demand": demand, "brake_torque": brake, "braked": braked,
         "safe_load": forces.safe_load, "overloaded": forces.overloaded,
         "regime": torques.regime(v_new > model.moving_speed,
@@ -344,7 +358,7 @@ def step(model: BatchModel, state: State, dt: float, active=None):
         "battery_power": np.maximum(motor * omega_new, 0.0) / model.efficiency,
         "slip_power": thrust * (omega_new * radius - v_new[:, None]),
         "compaction_power": forces.compression * np.abs(v_new)[:, None],
-        "bulldozing_power": forces.bulldozing * np.abs(v_new)[:, None],
+        "bulldozing_power": bulldozing * np.abs(v_new)[:, None],
         "rolling_power": forces.rolling * np.abs(v_new)[:, None],
         "brake_power": brake * np.abs(omega_new),
     }

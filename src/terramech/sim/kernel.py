@@ -59,8 +59,8 @@ N_AW = 16
 C_LOAD, C_SINKAGE, C_SLIP, C_THRUST, C_RESISTANCE, C_MOTOR, C_DEMAND, C_BRAKE, C_MAX_THRUST, C_COMPRESSION, \
     C_BULLDOZING, C_ROLLING, C_SAFE_LOAD, C_OVERLOADED, C_REGIME, C_P_MOTOR, C_P_BATTERY, C_P_SLIP, \
     C_P_COMPACTION, C_P_BULLDOZING, C_P_ROLLING, C_P_BRAKE, C_MOTOR_LIMITED, C_OMEGA, C_IDEAL, \
-    C_LENGTH = range(26)
-N_CH = 26
+    C_LENGTH, C_AHEAD, C_BEHIND = range(28)
+N_CH = 28
 # --- rover channels of one step CR[:]
 R_SLOPE, R_TARGET, R_X, R_V, R_INTEGRAL, R_LONGITUDINAL, R_STOP_INDEX, R_STOP_TIMER, R_ITERATIONS, \
     R_CAPPED, R_PITCH = range(11)
@@ -275,6 +275,14 @@ def _interp(x, xs, ys, count):
     return slope * (x - xs[j]) + ys[j]
 
 
+@njit(cache=True)
+def _ground(x, xs, ys, count):
+    """Terrain.ground_at: the profile, its end segments extended beyond the path."""
+    j = _index_right(xs, count, x)
+    j = j if j < count - 1 else count - 2
+    return (ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j]) * (x - xs[j]) + ys[j]
+
+
 # --------------------------------------------------------------------------- one step
 
 
@@ -301,7 +309,7 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
     slope = tslope[b, segment if segment < npts - 1 else npts - 2]
     front = x + ap[b, na - 1, A_OFFSET]
     rear = x + ap[b, 0, A_OFFSET]
-    pitch = math.atan((_interp(front, tdist[b], telev[b], npts) - _interp(rear, tdist[b], telev[b], npts))
+    pitch = math.atan((_ground(front, tdist[b], telev[b], npts) - _ground(rear, tdist[b], telev[b], npts))
                       / (front - rear))
     # --- stops of the speed profile
     stop_index = int(ss[b, STOP_INDEX])
@@ -346,10 +354,11 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
     fz = weight * math.cos(pitch)
     moment = -(rp[b, COM_HEIGHT] * ss[b, LONGITUDINAL])
     axle_loads(fz, moment, ap[b, :, A_OFFSET], ap[b, :, A_STIFFNESS], na, axle_active, axle_load)
-    leading_axle = na - 1 if v >= 0.0 else 0
-    # --- the soil's answer at those loads (eqs. 7-27)
+    # --- the soil's answer at those loads (eqs. 7-27); both end axles' bulldozing as if leading: the
+    # implicit step decides the direction, and with it the leading axle (decision D13)
     nz = int(rp[b, NZONES])
-    total_resistance = 0.0
+    resistance_ahead = 0.0
+    resistance_behind = 0.0
     for w in range(nw):
         count = wp[b, w, W_COUNT]
         if count == 0.0:
@@ -360,7 +369,7 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
         brake_max = wp[b, w, W_BRAKE]
         fraction = ch[w, C_BRAKE] / brake_max if brake_max > 0.0 else 0.0
         coefficient = wp[b, w, W_ROLLING] + (wp[b, w, W_BRAKED_ROLLING] - wp[b, w, W_ROLLING]) * fraction
-        leading_w[w] = a == leading_axle
+        leading_w[w] = a == na - 1 or a == 0
         z, l, comp, bull, roll, total, h_ideal, most, safe, alpha, n_g = _wheel_forces(
             load, wp[b, w, W_DIAMETER], wp[b, w, W_WIDTH], coefficient, wp[b, w, W_GROUSERS],
             wp[b, w, W_GROUSER_HEIGHT], leading_w[w], soil[b, zone, S_KC], soil[b, zone, S_KPHI],
@@ -373,7 +382,8 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
         ch[w, C_COMPRESSION] = comp
         ch[w, C_BULLDOZING] = bull
         ch[w, C_ROLLING] = roll
-        ch[w, C_RESISTANCE] = total
+        ch[w, C_AHEAD] = comp + (bull if a == na - 1 else 0.0) + roll
+        ch[w, C_BEHIND] = comp + (bull if a == 0 else 0.0) + roll
         ch[w, C_MAX_THRUST] = most
         ch[w, C_SAFE_LOAD] = safe
         ch[w, C_OVERLOADED] = 1.0 if load > safe else 0.0
@@ -384,7 +394,8 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
         shear[w] = soil[b, zone, S_K]
         radius[w] = 0.5 * wp[b, w, W_DIAMETER]
         hold[w] = dt * ch[w, C_BRAKE]
-        total_resistance += count * total
+        resistance_ahead += count * ch[w, C_AHEAD]
+        resistance_behind += count * ch[w, C_BEHIND]
     gravity_force = weight * math.sin(slope)
     # --- integrate: backward Euler by semi-smooth Newton (dynamics._implicit_step)
     v_new = v
@@ -395,6 +406,7 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
     cap = int(rp[b, CAP])
     converged = False
     iterations = 0
+    pushed = 0.0
     for it in range(cap):
         iterations = it + 1
         lhs_sum = 0.0
@@ -439,8 +451,10 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
             ch[w, C_P_MOTOR] = cc   # scratch: c of this iterate
         lhs = m + dt * lhs_sum
         rhs = m * v + dt * (rhs_sum - gravity_force)
-        excess = abs(rhs) - dt * total_resistance
-        v_next = _sign(rhs) * (excess if excess > 0.0 else 0.0) / lhs
+        pushed = rhs
+        ahead = rhs - dt * resistance_ahead
+        behind = -rhs - dt * resistance_behind
+        v_next = ahead / lhs if ahead > 0.0 else (-behind / lhs if behind > 0.0 else 0.0)
         change = abs(v_next - v_new)
         for w in range(nw):
             if wp[b, w, W_COUNT] == 0.0:
@@ -457,6 +471,16 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
         if change <= tol:
             converged = True
             break
+    # --- the direction it moved (at rest: was pushed), its leading axle and resistance
+    forward = v_new > 0.0 or (v_new == 0.0 and pushed >= 0.0)
+    total_resistance = resistance_ahead if forward else resistance_behind
+    leading_axle = na - 1 if forward else 0
+    for w in range(nw):
+        if wp[b, w, W_COUNT] == 0.0:
+            continue
+        ch[w, C_RESISTANCE] = ch[w, C_AHEAD] if forward else ch[w, C_BEHIND]
+        if int(wp[b, w, W_AXLE]) != leading_axle:
+            ch[w, C_BULLDOZING] = 0.0
     # --- the new state's forces, torques and regimes
     thrust_sum = 0.0
     for w in range(nw):

@@ -82,6 +82,17 @@ class Terrain:
         """Elevation at horizontal distance ``x`` (clamped to the path ends). [m]"""
         return np.interp(x, self.distance, self.elevation)
 
+    def ground_at(self, x):
+        """Elevation of the ground under ``x``, the end segments extended beyond the path. [m]
+
+        The chassis pitch uses it: a rover that starts on a slope stands on that slope
+        with its rear axle too, behind the path's first point.
+        """
+        x = np.asarray(x, dtype=float)
+        d, z = self.distance, self.elevation
+        i = np.clip(np.searchsorted(d, x, side="right") - 1, 0, d.size - 2)
+        return (z[i + 1] - z[i]) / (d[i + 1] - d[i]) * (x - d[i]) + z[i]
+
     def slope_at(self, x):
         """Slope angle of the segment under ``x``, positive uphill in the driving direction. [rad]"""
         index = np.clip(np.searchsorted(self.distance, x, side="right") - 1, 0, self.segment_slope.size - 1)
