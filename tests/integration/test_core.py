@@ -215,3 +215,12 @@ def test_a_rover_rolling_on_gravity_alone_is_not_propelled():
     assert s["distance"] > 5.0
     assert s["regime_fraction"]["stall"] == 1.0
     assert s["motor_limited_fraction"] == 0.0
+
+
+def test_a_rover_starting_on_a_slope_stands_on_it():
+    # from the first step, the rear axle (1.143 m behind the start) is on the slope extended behind the path:
+    # the loads carry m g cos(theta) = 697 * 1.62 * cos(10 deg) = 1111.99 N (no load transfer yet at step 1)
+    result = tm.run_scenario(BASE, [flat("50 m", "10 deg"), 'simulation.time_limit="0.05 s"',
+                                    "simulation.record_every=1"])["result"]
+    first = result.timeseries["normal_load"][0, 0]
+    assert first.sum() == pytest.approx(697 * 1.62 * np.cos(np.radians(10.0)), rel=1e-12)   # rounding
