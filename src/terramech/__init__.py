@@ -11,6 +11,7 @@ from .formulas import slip_ratio
 from .resistance import WheelForces, WheelResistance
 from .run import run_scenario
 from .sim.results import RunResult, load_result
+from .plotting import plot_result
 from .soil import SoilParameter, soil_presets
 from .wheel import WheelParameter
 
@@ -31,6 +32,7 @@ __all__ = [
     "formulas",
     "sim",
     "load_result",
+    "plot_result",
     "run_scenario",
     "slip_ratio",
     "soil_presets",

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["MISSING_MATPLOTLIB", "plot_slip_curves", "save_figure"]
+__all__ = ["MISSING_MATPLOTLIB", "plot_result", "plot_slip_curves", "save_figure", "slip_curves_figure"]
 
 MISSING_MATPLOTLIB = 'plotting needs matplotlib, which is not installed; pip install "terramech[plot]"'
 
@@ -66,22 +66,23 @@ def plot_slip_curves(resistance, normal_load, path, *, bulldozing=True, braked=F
     """Draw drawbar pull, tractive force and total resistance of a wheel against slip.
 
     Slip runs from -1 (locked wheel sliding) through 0 to 1 (spinning in place),
-    see ERRATA #3; tractive force is odd in slip (ERRATA #4).
+    see decision D3 (docs/decisions.md#d3); tractive force is odd in slip (decision D4).
 
     Parameters
     ----------
     resistance : WheelResistance
         The wheel on its soil.
-    normal_load : float
-        Load on the wheel normal to the ground, W. [N]
+    normal_load : float or sequence of float
+        Load on the wheel normal to the ground, W; several loads draw one set of
+        curves each, told apart by line style. [N]
     path : str or os.PathLike
         Image file to write; the format follows the suffix (``.png``).
     bulldozing : bool
-        Whether the wheel bulldozes (a leading wheel, ERRATA #13).
+        Whether the wheel bulldozes (a leading wheel, decision D13).
     braked : bool
         Whether the brakes are engaged (selects the rolling coefficient, eq. 15).
     slip : float, optional
-        An operating point to mark on the curves. [-]
+        An operating point to mark on the curves (of every load). [-]
     title : str, optional
         Figure title; a description of wheel, soil and load if omitted.
     points : int
@@ -92,11 +93,23 @@ def plot_slip_curves(resistance, normal_load, path, *, bulldozing=True, braked=F
     pathlib.Path
         ``path``, written atomically (see :func:`save_figure`).
     """
-    Figure, _ = _matplotlib()
-    slips = np.linspace(-1.0, 1.0, int(points))
-    forces = resistance.evaluate(normal_load, slip=slips, bulldozing=bulldozing, braked=braked)
+    return save_figure(slip_curves_figure(resistance, normal_load, bulldozing=bulldozing, braked=braked,
+                                          slip=slip, title=title, points=points), path)
 
-    figure = Figure(figsize=(7.5, 4.8), dpi=120, layout="constrained")
+
+_LOAD_STYLES = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)))
+
+
+def slip_curves_figure(resistance, normal_load, *, bulldozing=True, braked=False, slip=None, title=None,
+                       points=401):
+    """The figure of :func:`plot_slip_curves` (a matplotlib Figure on the Agg canvas)."""
+    Figure, _ = _matplotlib()
+    loads = [float(w) for w in np.atleast_1d(np.asarray(normal_load, dtype=float)).ravel()]
+    if not loads:
+        raise ValueError("plot_slip_curves needs at least one normal load")
+    slips = np.linspace(-1.0, 1.0, int(points))
+
+    figure = Figure(figsize=(8.5 if len(loads) == 1 else 9.5, 4.8), dpi=120, layout="constrained")
     axes = figure.add_subplot()
     axes.axhline(0.0, color="0.25", linewidth=1.0, zorder=2)
     axes.axvline(0.0, color="0.25", linewidth=1.0, zorder=2)
@@ -106,22 +119,60 @@ def plot_slip_curves(resistance, normal_load, path, *, bulldozing=True, braked=F
         ("tractive_force", f"tractive force $H$, eq. {equation}", "tab:green", "--"),
         ("total_resistance", "total resistance $R = R_c + R_b + R_r$", "tab:red", ":"),
     )
-    for name, label, color, style in curves:
-        axes.plot(slips, getattr(forces, name), style, color=color, linewidth=1.8, label=label, zorder=3)
-    if slip is not None:
-        here = resistance.evaluate(normal_load, slip=float(slip), bulldozing=bulldozing, braked=braked)
-        for name, _, color, _ in curves:
-            axes.plot([here.slip], [getattr(here, name)], "o", color=color, markersize=5, zorder=4)
-        axes.annotate(f"s = {here.slip:g}\nDP = {here.drawbar_pull:.1f} N", (here.slip, here.drawbar_pull),
-                      xytext=(8, -26), textcoords="offset points", fontsize=8, color="tab:blue")
+    for k, load in enumerate(loads):
+        forces = resistance.evaluate(load, slip=slips, bulldozing=bulldozing, braked=braked)
+        for name, label, color, style in curves:
+            if len(loads) > 1:   # colour tells the quantity, line style the load
+                style, label = _LOAD_STYLES[k % len(_LOAD_STYLES)], f"{label.split(',')[0]}, W = {load:g} N"
+            axes.plot(slips, np.broadcast_to(getattr(forces, name), slips.shape), linestyle=style, color=color,
+                      linewidth=1.8, label=label, zorder=3)
+        if slip is not None:
+            here = resistance.evaluate(load, slip=float(slip), bulldozing=bulldozing, braked=braked)
+            for name, _, color, _ in curves:
+                axes.plot([here.slip], [getattr(here, name)], "o", color=color, markersize=5, zorder=4)
+            axes.annotate(f"s = {here.slip:g}\nDP = {here.drawbar_pull:.1f} N", (here.slip, here.drawbar_pull),
+                          xytext=(8, -26), textcoords="offset points", fontsize=8, color="tab:blue")
     axes.set_xlim(-1.0, 1.0)
     axes.set_xlabel("slip $s$ [-]   (negative: braking, positive: driving)")
     axes.set_ylabel("force per wheel [N]")
     if title is None:
         wheel, soil = resistance.wheel, resistance.soil
+        load_text = ", ".join(f"{w:g}" for w in loads)
         title = (f"wheel D = {wheel.diameter:g} m, b = {wheel.width:g} m on {soil.name or 'soil'}, "
-                 f"W = {normal_load:g} N{', bulldozing' if bulldozing else ''}{', braked' if braked else ''}")
+                 f"W = {load_text} N{', bulldozing' if bulldozing else ''}{', braked' if braked else ''}")
     axes.set_title(title, fontsize=9)
     axes.grid(True, color="0.9", linewidth=0.6, zorder=0)
-    axes.legend(loc="lower right", fontsize=8)
-    return save_figure(figure, path)
+    axes.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8)
+    return figure
+
+
+def plot_result(result, out_dir=None) -> list[Path]:
+    """Redraw every figure of a run (``dashboard.png``, ``profile.png``) without running it again.
+
+    Parameters
+    ----------
+    result : RunResult, str or os.PathLike, or dict
+        A saved result (``terramech.load_result(DIR)``), its directory, or what
+        :func:`terramech.run_scenario` returned.
+    out_dir : str or os.PathLike, optional
+        Directory to write the figures into (created if needed); by default the
+        result's own directory.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The figures written.
+    """
+    from .sim import plots
+
+    if isinstance(result, dict) and "result" in result:      # what run_scenario returned
+        if result.get("out") is not None:
+            return plots.plot_saved(result["out"], out_dir)
+        if out_dir is None:
+            raise ValueError("plot_result: the run was not written to a directory; give out_dir")
+        data = plots.RunData.from_batch(result["result"], 0, result["config"])
+        out_dir = Path(out_dir)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        return [plots.draw_dashboard(data, out_dir / plots.FIGURES[0]),
+                plots.draw_profile(data, out_dir / plots.FIGURES[1])]
+    return plots.plot_saved(result, out_dir)

@@ -81,3 +81,32 @@ def test_importing_terramech_does_not_import_matplotlib():
     code = "import sys, terramech, terramech.plotting, terramech.cli.wheel; print('matplotlib' in sys.modules)"
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True)
     assert done.stdout.strip() == "False"
+
+
+def test_several_loads_draw_one_set_of_curves_each_with_a_legend_entry_per_line(resistance, tmp_path):
+    figure = plotting.slip_curves_figure(resistance, [150.0, 283.5, 450.0], slip=0.2, points=41)
+    axes = figure.axes[0]
+    curves = [line for line in axes.get_lines() if len(line.get_xdata()) == 41]
+    assert len(curves) == 9                                  # 3 quantities x 3 loads
+    texts = [text.get_text() for text in axes.get_legend().get_texts()]
+    assert texts == [line.get_label() for line in curves]
+    assert "drawbar pull $DP = H - R$, W = 450 N" in texts
+    assert len({(line.get_color(), line.get_linestyle()) for line in curves}) == 9   # no two lines alike
+    # the sinkage (and so every resistance) grows with the load: the curves of different loads differ
+    resistance_lines = [line for line in curves if line.get_label().startswith("total resistance")]
+    assert resistance_lines[0].get_ydata()[0] < resistance_lines[1].get_ydata()[0] < resistance_lines[2].get_ydata()[0]
+    assert (axes.get_xlabel().endswith("(negative: braking, positive: driving)")
+            and axes.get_ylabel() == "force per wheel [N]")
+    assert "W = 150, 283.5, 450 N" in axes.get_title()
+    assert plotting.plot_slip_curves(resistance, (150.0, 450.0), tmp_path / "two.png").read_bytes()[:8] == \
+        PNG_SIGNATURE
+
+
+def test_the_legend_is_outside_the_axes(resistance):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    figure = plotting.slip_curves_figure(resistance, 283.5, slip=0.2, points=41)
+    FigureCanvasAgg(figure).draw()
+    axes, renderer = figure.axes[0], figure.canvas.get_renderer()
+    assert not axes.get_legend().get_window_extent(renderer).overlaps(axes.get_window_extent(renderer))
+    assert len(axes.get_legend().get_texts()) == 3
