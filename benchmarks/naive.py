@@ -4,7 +4,7 @@ This is the code a careful engineer would write from the paper without thinking 
 speed: one function per output, each computing that output from the wheel load with
 its own equation chain as printed (so the bulldozing resistance recomputes z, alpha and
 l_0 from eqs. 8, 18 and 19, and the compression resistance is eq. 9 of the load).  It
-follows the project's modelling decisions (``/work/shared/paper/ERRATA.md``) where they
+follows the project's modelling decisions (``docs/decisions.md``) where they
 change a result: bounded slip used as given (#3), H odd in slip (#4) with the 0/0 at
 zero slip and zero sinkage taken as its limit under ``np.errstate`` (#5), the soil
 constants computed from phi (#2, eqs. 12-14, 20-21), the contact angle clamped at the
@@ -37,7 +37,7 @@ class NaiveWheel:
         self.D, self.b, self.c_f = D, b, c_f
         self.c_f_braked = c_f if c_f_braked is None else c_f_braked
         self.N, self.h_g = N, h_g
-        # Soil constants from phi (ERRATA #2), eqs. (12), (13), (14), (20), (21).
+        # Soil constants from phi (decision D2), eqs. (12), (13), (14), (20), (21).
         self.N_q = np.exp((1.5 * np.pi - phi) * np.tan(phi)) / (2.0 * np.cos(np.pi / 4 + phi / 2) ** 2)
         self.N_c = (self.N_q - 1.0) / np.tan(phi)
         self.N_gamma = 2.0 * (self.N_q + 1.0) * np.tan(phi) / (1.0 + 0.4 * np.sin(4.0 * phi))
@@ -53,12 +53,12 @@ class NaiveWheel:
         return (3.0 / (3.0 - n) * W / ((self.k_c + self.b * self.k_phi) * np.sqrt(self.D))) ** (2.0 / (2.0 * n + 1.0))
 
     def contact_angle(self, W):
-        """Eq. (18), clamped at the axle (ERRATA #16)."""
+        """Eq. (18), clamped at the axle (decision D16)."""
         z = self.sinkage(W)
         return np.arccos(1.0 - np.clip(2.0 * z / self.D, 0.0, 1.0))
 
     def contact_length(self, W):
-        """Eq. (24), clamped at the axle (ERRATA #16)."""
+        """Eq. (24), clamped at the axle (decision D16)."""
         z = self.sinkage(W)
         return self.D / 2.0 * np.arccos(1.0 - np.clip(2.0 * z / self.D, 0.0, 1.0))
 
@@ -72,7 +72,7 @@ class NaiveWheel:
         return z * np.tan(np.pi / 4 - self.phi / 2) ** 2
 
     def safe_load(self, W):
-        """Eq. (11), footing width b as printed (ERRATA #11)."""
+        """Eq. (11), footing width b as printed (decision D11)."""
         z = self.sinkage(W)
         A = self.b * self.D / 2.0 * np.arccos(1.0 - np.clip(2.0 * z / self.D, 0.0, 1.0))
         return A * (self.c * self.N_c + self.gamma * z * self.N_q + 0.5 * self.gamma * self.b * self.N_gamma)
@@ -108,7 +108,7 @@ class NaiveWheel:
         )
 
     def rolling(self, W, braked=False):
-        """Eq. (15) with the wheel's normal load (ERRATA #12)."""
+        """Eq. (15) with the wheel's normal load (decision D12)."""
         return np.maximum(W, 0.0) * (self.c_f_braked if braked else self.c_f)
 
     # --- traction (section III.E) ---------------------------------------------------

@@ -1,6 +1,6 @@
 """Shared fixtures: the paper's lunar soil and an Apollo LRV wheel on it.
 
-The LRV numbers used throughout the tests (ERRATA, "Known limits"): 700 kg on four
+The LRV numbers used throughout the tests (known limits, docs/decisions.md): 700 kg on four
 wheels under lunar gravity, so each wheel carries W = 700 * 1.62 / 4 = 283.5 N; the
 wheel is 0.818 m x 0.23 m; rolling coefficients c_f = 0.05 (brakes released) and
 0.2 (brakes engaged).
@@ -19,7 +19,7 @@ LRV_WHEEL_LOAD = 283.5  # N: 700 kg * 1.62 m/s^2 / 4 wheels
 
 @pytest.fixture
 def lunar_soil() -> SoilParameter:
-    """White paper Table 1 at phi = 33 deg (ERRATA #1, #2)."""
+    """White paper Table 1 at phi = 33 deg (decisions D1, D2)."""
     return SoilParameter.from_preset("lunar-white-paper")
 
 

@@ -35,7 +35,7 @@ class ContactState:
     overloaded: object
     """normal_load > safe_load (eq. 11 exceeded). [bool]"""
     embedded: object
-    """Sinkage reached the axle, z >= D/2; geometry clamped (ERRATA #16). [bool]"""
+    """Sinkage reached the axle, z >= D/2; geometry clamped (decision D16). [bool]"""
 
     def as_dict(self) -> dict:
         return {fld.name: getattr(self, fld.name) for fld in fields(self)}

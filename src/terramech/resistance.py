@@ -22,7 +22,7 @@ class WheelForces:
     """
 
     slip: object
-    """Slip s, eq. (22) bounded (ERRATA #3). [-]"""
+    """Slip s, eq. (22) bounded (decision D3). [-]"""
     normal_load: object
     """Load on the wheel normal to the ground, W. [N]"""
     sinkage: object
@@ -30,7 +30,7 @@ class WheelForces:
     compression: object
     """Compression resistance R_c, eq. (7). [N]"""
     bulldozing: object
-    """Bulldozing resistance R_b, eq. (17); 0 on a trailing wheel (ERRATA #13). [N]"""
+    """Bulldozing resistance R_b, eq. (17); 0 on a trailing wheel (decision D13). [N]"""
     rolling: object
     """Rolling resistance R_r, eq. (15), with the brake-dependent coefficient. [N]"""
     total_resistance: object
@@ -38,7 +38,7 @@ class WheelForces:
     tractive_force: object
     """Tractive force H at this slip, eq. (23) or (26), odd in slip. [N]"""
     max_tractive_force: object
-    """H at slip 1: the most this soil gives this wheel (ERRATA #6). [N]"""
+    """H at slip 1: the most this soil gives this wheel (decision D6). [N]"""
     ideal_tractive_force: object
     """Limit of H for s l / K -> infinity: eq. (25), or eq. (26)'s first bracket with grousers. [N]"""
     drawbar_pull: object
@@ -58,7 +58,7 @@ class WheelForces:
     overloaded: object
     """normal_load > safe_load. [bool]"""
     embedded: object
-    """Sinkage reached the axle (ERRATA #16). [bool]"""
+    """Sinkage reached the axle (decision D16). [bool]"""
 
     def as_dict(self) -> dict:
         """The fields by name (values as they are: floats or arrays)."""
@@ -115,7 +115,7 @@ class WheelResistance:
         angular_speed : array_like, optional
             Wheel rotational rate omega. [rad/s]
         bulldozing : bool or array_like of bool
-            Whether the wheel bulldozes (a leading wheel, ERRATA #13).
+            Whether the wheel bulldozes (a leading wheel, decision D13).
         braked : bool or array_like of bool
             Whether the brakes are engaged (selects the rolling coefficient, eq. 15).
 

@@ -62,7 +62,7 @@ class SoilParameter:
 
     Holds and validates the soil; the derived constants N_q, N_c, N_gamma (eqs. 12–14)
     and K_c, K_gamma (eqs. 20–21) are computed from ``friction_angle`` unless given
-    explicitly (ERRATA #2).  All values SI, angles in radians.
+    explicitly (decision D2).  All values SI, angles in radians.
 
     Parameters
     ----------
@@ -71,7 +71,7 @@ class SoilParameter:
     k_phi : float
         Frictional modulus of deformation, > 0. [N/m^(n+2)]
     n : float
-        Exponent of sinkage, 0 < n < 3 (ERRATA #8). [-]
+        Exponent of sinkage, 0 < n < 3 (decision D8). [-]
     cohesion : float
         Cohesion c, >= 0. [Pa]
     friction_angle : float
@@ -98,7 +98,7 @@ class SoilParameter:
                                               hint="Lunar soil has k_phi = 820000 N/m^3 (n = 1).")))
         set_(self, "n", float(check_range(
             _OWNER, "n", n, "", low=0.0, high=3.0, low_open=True, high_open=True,
-            hint="Eq. (8) holds for 0 < n < 3 only (ERRATA #8); lunar soil has n = 1.")))
+            hint="Eq. (8) holds for 0 < n < 3 only (decision D8); lunar soil has n = 1.")))
         set_(self, "cohesion", float(check_range(
             _OWNER, "cohesion", cohesion, "Pa", low=0.0,
             hint="Cohesion is a stress in Pa (lunar soil: 170 Pa; 0 for a cohesionless sand).")))

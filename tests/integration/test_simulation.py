@@ -179,7 +179,7 @@ def test_default_traverse_completes_rolling_and_slipping(scenario_runs):
     assert s["regime_fraction"]["roll"] > 0.5
     assert s["regime_fraction"]["slip"] > 0.0        # the standing start and the climb
     assert s["stuck_position"] is None
-    # the paper's model needs about a quarter slip on level ground (ERRATA, known limits)
+    # the paper's model needs about a quarter slip on level ground (known limits, docs/decisions.md)
     assert 0.2 < s["mean_slip"] < 0.4
 
 

@@ -31,7 +31,7 @@ def test_table_values_of_the_white_paper_preset(capsys):
     assert main(["soils"]) == 0
     out, _ = capsys.readouterr()
     row = next(line for line in out.splitlines() if line.startswith("lunar-white-paper "))
-    # white paper Table 1 (ERRATA #1: k_phi = 820 000 N/m^3; #2: phi = 33 deg)
+    # white paper Table 1 (decision D1: k_phi = 820 000 N/m^3; #2: phi = 33 deg)
     assert row.split() == ["lunar-white-paper", "1", "1400", "820000", "170", "33", "2470", "0.018"]
 
 

@@ -87,7 +87,7 @@ def test_json_default_matches_hand_calculation(capsys):
     assert_allclose(data["sinkage"], 0.0182954, rtol=rtol)
     # R_c = 190000 * z**2 / 2 = 95000 * 3.347214e-4 = 31.7987 N
     assert_allclose(data["compression"], 31.7987, rtol=rtol)
-    # R_b: 95.387 N per leading wheel (ERRATA "known limits": 95.4 N), given to 5 figures
+    # R_b: 95.387 N per leading wheel (known limits: 95.4 N), given to 5 figures
     assert_allclose(data["bulldozing"], 95.387, rtol=1e-4)
     # R_r = 283.5 * 0.05 = 14.175 N
     assert_allclose(data["rolling"], 14.175, rtol=1e-12)
@@ -107,13 +107,13 @@ def test_json_default_matches_hand_calculation(capsys):
     assert_allclose(data["total_resistance"], data["compression"] + data["bulldozing"] + data["rolling"],
                     rtol=1e-12)
     assert_allclose(data["drawbar_pull"], data["tractive_force"] - data["total_resistance"], rtol=1e-12)
-    assert data["max_tractive_force"] < data["ideal_tractive_force"]  # ERRATA #6
+    assert data["max_tractive_force"] < data["ideal_tractive_force"]  # decision D6
 
 
 def test_json_carries_soil_wheel_and_conditions(capsys):
     data = run_json(capsys)
     assert data["soil"]["name"] == "lunar-white-paper"
-    assert_allclose(data["soil"]["N_q"], 32.23, rtol=2e-4)  # Table 1, 4 figures (ERRATA #2)
+    assert_allclose(data["soil"]["N_q"], 32.23, rtol=2e-4)  # Table 1, 4 figures (decision D2)
     assert_allclose(data["soil"]["K_gamma"], 72.77, rtol=2e-4)
     assert data["wheel"] == {"diameter": 0.818, "width": 0.23, "rolling_coefficient": 0.05,
                              "braked_rolling_coefficient": 0.2, "grouser_count": 0, "grouser_height": 0.0}
@@ -138,7 +138,7 @@ def test_json_stdout_is_only_json(capsys):
     ["--cohesion", "0.17 kPa"],
     ["--shear-modulus", "1.8 cm"],
     ["--unit-weight", "2.47 kN/m^3"],
-    ["--k-c", "1.4 kN/m^2", "--k-phi", "0.82 N/cm^3"],  # ERRATA #1: 0.82 N/cm^3
+    ["--k-c", "1.4 kN/m^2", "--k-phi", "0.82 N/cm^3"],  # decision D1: 0.82 N/cm^3
     ["--n", "1", "--soil", "lunar-white-paper"],
     ["--rolling-coefficient", "0.05", "--braked-rolling-coefficient", "0.2"],
     ["--grousers", "0", "--grouser-height", "0 m"],

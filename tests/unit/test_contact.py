@@ -1,4 +1,4 @@
-"""WheelSoilContact: sinkage, contact geometry, safe load (ERRATA #15, #16).
+"""WheelSoilContact: sinkage, contact geometry, safe load (decisions D15, D16).
 
 LRV wheel on lunar-white-paper at W = 283.5 N (see conftest.py), by hand:
   z     = (3 * 283.5 / (2 * 190000 * sqrt(0.818)))**(2/3) = 0.01829543 m       eq. (8)
@@ -9,7 +9,7 @@ LRV wheel on lunar-white-paper at W = 283.5 N (see conftest.py), by hand:
   W_s   = A (c N_c + gamma z N_q + gamma b N_gamma / 2)                        eq. (11)
         = 0.02824283 * (170 * 48.08980 + 2470 * 0.01829543 * 32.22988 + 2470 * 0.23 * 33.26977 / 2)
         = 0.02824283 * (8175.267 + 1456.460 + 9450.279) = 0.02824283 * 19082.01 = 538.9298 N
-        (ERRATA #11: the footing width in gamma b N_gamma / 2 is the wheel width b = 0.23 m, as
+        (decision D11: the footing width in gamma b N_gamma / 2 is the wheel width b = 0.23 m, as
         printed, not the shorter contact length l = 0.123 m that Terzaghi's theory would take)
 """
 
@@ -32,7 +32,7 @@ def test_lrv_contact_by_hand(lrv_contact):
     state = lrv_contact.evaluate(283.5)
     # rtol 1e-6 throughout: the literals (module docstring) have 7 significant figures.
     assert_allclose(state.sinkage, 0.01829543, rtol=1e-6)
-    assert round(state.sinkage * 1000.0, 1) == 18.3  # ERRATA "Known limits": 18.3 mm
+    assert round(state.sinkage * 1000.0, 1) == 18.3  # known limits (decisions.md): 18.3 mm
     assert_allclose(state.contact_angle, 0.3002321, rtol=1e-6)
     assert_allclose(state.contact_length, 0.1227949, rtol=1e-6)
     assert_allclose(state.contact_area, 0.02824283, rtol=1e-6)
@@ -44,7 +44,7 @@ def test_lrv_contact_by_hand(lrv_contact):
 
 
 def test_wheel_sinkage_is_eq8_not_the_plate_sinkage(lrv_contact):
-    # ERRATA #15: eq. (4) with P = W / A = 283.5 / 0.02824283 = 10037.95 Pa would give the plate
+    # decision D15: eq. (4) with P = W / A = 283.5 / 0.02824283 = 10037.95 Pa would give the plate
     # sinkage z = P / (k_c / b + k_phi) = 10037.95 / 826087.0 = 0.01215120 m (12 mm); the wheel
     # sinkage is eq. (8)'s 18.3 mm.
     state = lrv_contact.evaluate(283.5)
@@ -72,7 +72,7 @@ def test_overloaded_when_the_load_exceeds_the_safe_load(lrv_contact):
 
 @pytest.mark.parametrize("load", [1e5, 1e6, 1e9])
 def test_embedded_wheel_is_clamped_not_nan(lrv_contact, load):
-    # ERRATA #16.  W = 1e6 N: z = (3e6 / (2 * 190000 * 0.9044335))**(2/3) = 8.728930**(2/3) = 4.239429 m,
+    # decision D16.  W = 1e6 N: z = (3e6 / (2 * 190000 * 0.9044335))**(2/3) = 8.728930**(2/3) = 4.239429 m,
     # ten times D/2 = 0.409 m (acos(1 - 2z/D) would be acos(-9.4), NaN).
     state = lrv_contact.evaluate(load)
     assert state.embedded is True

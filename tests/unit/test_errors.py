@@ -92,8 +92,8 @@ def lunar(**changes):
 
 @pytest.mark.parametrize("n", [3.0, 3.5, 0.0, -1.0])
 def test_sinkage_exponent_outside_0_3(n):
-    # ERRATA #8: eq. (8) has (3 - n) and is only meaningful for 0 < n < 3.
-    raises(lambda: lunar(n=n), f"SoilParameter.n = {n!r}", "(0.0, 3.0)", "ERRATA #8", "0 < n < 3", field="n")
+    # decision D8: eq. (8) has (3 - n) and is only meaningful for 0 < n < 3.
+    raises(lambda: lunar(n=n), f"SoilParameter.n = {n!r}", "(0.0, 3.0)", "decision D8", "0 < n < 3", field="n")
 
 
 def test_friction_angle_in_degrees():

@@ -1,13 +1,13 @@
 """terramech.formulas.bearing: Terzaghi factors, eqs. (11)-(14), and K_c, K_gamma, eqs. (20)-(21).
 
-Hand values at phi = 33 deg (ERRATA #2), with the intermediate numbers:
+Hand values at phi = 33 deg (decision D2), with the intermediate numbers:
   tan(phi) = 0.6494076, cos^2(phi) = 0.7033683
   (3 pi/2 - phi) tan(phi) = 4.136430 * 0.6494076 = 2.686229, exp(2.686229) = 14.67623
   2 cos^2(pi/4 + phi/2) = 2 * 0.4771588^2 = 0.4553610
   N_q     = 14.67623 / 0.4553610 = 32.22988
   N_c     = (32.22988 - 1) / 0.6494076 = 48.08980
   N_gamma = 2 (32.22988 + 1) 0.6494076 / (1 + 0.4 sin(132 deg)) = 43.15948 / 1.297258 = 33.26977
-            (ERRATA #10: eq. 14 is Coduto's closed form, used as the paper prints it)
+            (decision D10: eq. 14 is Coduto's closed form, used as the paper prints it)
   K_c     = (48.08980 - 0.6494076) * 0.7033683 = 47.44040 * 0.7033683 = 33.36807
   K_gamma = (2 * 33.26977 / 0.6494076 + 1) * 0.7033683 = 103.4619 * 0.7033683 = 72.77184
 """
@@ -47,7 +47,7 @@ def test_table_1_constants_at_33_degrees(function, hand, table):
     value = function(PHI_33)
     # rtol 1e-6: the hand values have 7 significant figures (module docstring).
     assert_allclose(value, hand, rtol=1e-6)
-    # ERRATA #2: the paper's Table 1 constants are eqs. 12-14, 20-21 at 33 deg, to 4 figures.
+    # decision D2: the paper's Table 1 constants are eqs. 12-14, 20-21 at 33 deg, to 4 figures.
     assert f"{value:.4g}" == table
 
 
@@ -64,19 +64,19 @@ def test_factors_at_35_degrees(function, hand):
     assert_allclose(function(math.radians(35.0)), hand, rtol=1e-6)
 
 
-# ----------------------------------------------------------------------------- phi -> 0 (ERRATA #9)
+# ----------------------------------------------------------------------------- phi -> 0 (decision D9)
 
 
 def test_limits_at_zero_friction_angle():
     # N_q(0) = exp(0) / (2 cos^2(pi/4)) = 1; rtol 1e-15: cos(pi/4)^2 is 0.5 within an ulp.
     assert_allclose(bearing_capacity_factor_q(0.0), 1.0, rtol=1e-15)
-    # eq. (13) is 0/0 at phi = 0; its limit is 3 pi/2 + 1 = 5.712389 (ERRATA #9).
+    # eq. (13) is 0/0 at phi = 0; its limit is 3 pi/2 + 1 = 5.712389 (decision D9).
     assert bearing_capacity_factor_c(0.0) == 1.5 * math.pi + 1.0
     # N_gamma = 2 (N_q + 1) tan(0) / 1 = 0 exactly.
     assert bearing_capacity_factor_gamma(0.0) == 0.0
     # K_c = (N_c - tan 0) cos^2 0 = N_c.
     assert cohesive_deformation_modulus(0.0) == 1.5 * math.pi + 1.0
-    # K_gamma: 2 N_gamma / tan(phi) -> 4 (N_q + 1) / (1 + 0.4 sin 4 phi) = 8, so K_gamma -> 9 (ERRATA #9).
+    # K_gamma: 2 N_gamma / tan(phi) -> 4 (N_q + 1) / (1 + 0.4 sin 4 phi) = 8, so K_gamma -> 9 (decision D9).
     # rtol 1e-15: N_q(0) is 1 within an ulp.
     assert_allclose(density_deformation_modulus(0.0), 9.0, rtol=1e-15)
 
@@ -149,7 +149,7 @@ def test_k_gamma_from_explicit_n_gamma():
 
 def test_safe_load_by_hand():
     # W_s = A (c N_c + gamma z N_q + gamma b N_gamma / 2), Table 1 factors, A = 0.23 * 0.12 = 0.0276 m^2;
-    # the footing width is the wheel width b = 0.23 m, not the shorter l = 0.12 m (ERRATA #11);
+    # the footing width is the wheel width b = 0.23 m, not the shorter l = 0.12 m (decision D11);
     # z = 0.0183 m: c N_c = 170 * 48.09 = 8175.3; gamma z N_q = 2470 * 0.0183 * 32.23 = 1456.828;
     # gamma b N_gamma / 2 = 2470 * 0.23 * 33.27 / 2 = 9450.344
     # W_s = 0.0276 * (8175.3 + 1456.828 + 9450.344) = 0.0276 * 19082.47 = 526.6762 N

@@ -26,10 +26,10 @@ from terramech.formulas import (
     sinkage,
 )
 
-PHI_33 = math.radians(33.0)  # the lunar-white-paper friction angle (ERRATA #2)
+PHI_33 = math.radians(33.0)  # the lunar-white-paper friction angle (decision D2)
 
 # LRV wheel on the paper's lunar soil: W = 283.5 N, D = 0.818 m, b = 0.23 m,
-# k_c = 1400, k_phi = 820000 (ERRATA #1), n = 1; k_c + b k_phi = 1400 + 0.23 * 820000 = 190000.
+# k_c = 1400, k_phi = 820000 (decision D1), n = 1; k_c + b k_phi = 1400 + 0.23 * 820000 = 190000.
 LRV = dict(normal_load=283.5, diameter=0.818, width=0.23, k_c=1400.0, k_phi=820000.0, n=1.0)
 
 
@@ -59,7 +59,7 @@ def test_pressure_without_contact_is_zero(z):
 
 def test_sinkage_lrv_wheel_on_lunar_soil():
     # z = (3 W / ((3 - n) (k_c + b k_phi) sqrt(D)))**(2 / (2n + 1))
-    #   = (3 * 283.5 / (2 * 190000 * sqrt(0.818)))**(2/3) = 0.01829543 m   (ERRATA: 18.3 mm)
+    #   = (3 * 283.5 / (2 * 190000 * sqrt(0.818)))**(2/3) = 0.01829543 m   (known limits: 18.3 mm)
     # rtol 1e-6: the literal has 7 significant figures.
     z = sinkage(**LRV)
     assert type(z) is float
@@ -120,7 +120,7 @@ def test_compression_resistance_without_sinkage_is_zero(z):
 
 def test_compression_resistance_from_load_lrv():
     # eq. (9) at n = 1: R_c = 1/2 (3/2 W / sqrt(D))**(4/3) (k_c + b k_phi)**(-1/3)
-    #   = 0.5 * (1.5 * 283.5 / 0.9044335)**(4/3) * 190000**(-1/3) = 31.7987 N   (ERRATA: 31.8 N)
+    #   = 0.5 * (1.5 * 283.5 / 0.9044335)**(4/3) * 190000**(-1/3) = 31.7987 N   (known limits: 31.8 N)
     # rtol 2e-6: the literal has 6 significant figures.
     assert_allclose(compression_resistance_from_load(**LRV), 31.7987, rtol=2e-6)
 
@@ -188,7 +188,7 @@ def test_geometry_without_sinkage_is_zero(z):
 
 @pytest.mark.parametrize("z", [0.409, 0.5, 0.818, 10.0, 1e6])
 def test_geometry_is_clamped_at_the_axle(z):
-    # ERRATA #16: z >= D/2 = 0.409 m means the wheel is buried to the axle; alpha stays
+    # decision D16: z >= D/2 = 0.409 m means the wheel is buried to the axle; alpha stays
     # at acos(0) = pi/2 and l at (D/2)(pi/2) = pi D / 4, never NaN (z > D would be acos(< -1)).
     assert angle_of_attack(z, 0.818) == math.pi / 2
     assert_allclose(contact_length(z, 0.818), math.pi * 0.818 / 4, rtol=1e-15)  # same product, one rounding

@@ -1,4 +1,4 @@
-"""terramech.formulas.traction: eqs. (3), (22)-(27) and ERRATA #3-#6, #14.
+"""terramech.formulas.traction: eqs. (3), (22)-(27) and decisions D3-D6, D14.
 
 The slip bracket of eq. (23) is f(x) = 1 - (1 - exp(-x)) / x with x = |s| l / K; its
 series is f(x) = x/2 - x^2/6 + x^3/24 - x^4/120 + ...  The reference values near
@@ -49,7 +49,7 @@ def test_shear_strength_without_normal_stress_is_cohesion():
     assert shear_strength(0.0, 170.0, PHI_33) == 170.0
 
 
-# ----------------------------------------------------------------------------- eq. (22), ERRATA #3
+# ----------------------------------------------------------------------------- eq. (22), decision D3
 
 
 @pytest.mark.parametrize("speed, angular_speed, expected", [
@@ -114,7 +114,7 @@ def test_no_grousers_in_contact_without_contact_or_grousers():
     assert grousers_in_contact(0, 0.12, 0.818) == 0.0
 
 
-# ----------------------------------------------------------------------------- slip bracket, ERRATA #4, #5
+# ----------------------------------------------------------------------------- slip bracket, decisions D4, D5
 
 
 def test_shear_displacement_factor_lrv_like():
@@ -127,7 +127,7 @@ def test_shear_displacement_factor_lrv_like():
 
 
 def test_zero_slip_gives_exactly_zero_without_warning():
-    # ERRATA #5: eq. (23) is 0/0 at s = 0; the limit is 0.  Warnings are errors in this suite.
+    # decision D5: eq. (23) is 0/0 at s = 0; the limit is 0.  Warnings are errors in this suite.
     assert shear_displacement_factor(0.0, 0.12, 0.018) == 0.0
     assert shear_displacement_factor(-0.0, 0.12, 0.018) == 0.0
     f = shear_displacement_factor(np.array([0.0, -0.0, 0.2]), 0.12, 0.018)
@@ -173,11 +173,11 @@ def test_small_slip_is_half_x(x, exact):
 
 @pytest.mark.parametrize("slip", [1e-12, 1e-4, 0.009, 0.2, 0.5, 1.0])
 def test_shear_displacement_factor_is_odd(slip):
-    # ERRATA #4: f(-s) = -f(s), exactly (the magnitude depends on |s| only).
+    # decision D4: f(-s) = -f(s), exactly (the magnitude depends on |s| only).
     assert shear_displacement_factor(-slip, 0.12, 0.018) == -shear_displacement_factor(slip, 0.12, 0.018)
 
 
-# ----------------------------------------------------------------------------- eqs. (23), (25), ERRATA #6
+# ----------------------------------------------------------------------------- eqs. (23), (25), decision D6
 
 
 def test_ideal_tractive_force():
@@ -197,7 +197,7 @@ def test_smooth_tractive_force_eq23():
 
 
 def test_full_slip_reaches_85_percent_of_the_ideal_thrust():
-    # ERRATA #6: at s = 1 the wheel gets f(6.666667) = 0.8501909 of eq. (25), not all of it.
+    # decision D6: at s = 1 the wheel gets f(6.666667) = 0.8501909 of eq. (25), not all of it.
     # H(1) = 188.7991 * 0.8501909 = 160.5152 N; rtol 1e-6: 7 figures.
     h1 = smooth_tractive_force(1.0, **SMOOTH)
     assert_allclose(h1, 160.5152, rtol=1e-6)
@@ -208,12 +208,12 @@ def test_full_slip_reaches_85_percent_of_the_ideal_thrust():
 
 
 def test_smooth_tractive_force_zero_slip_and_odd():
-    assert smooth_tractive_force(0.0, **SMOOTH) == 0.0  # ERRATA #5, exact
+    assert smooth_tractive_force(0.0, **SMOOTH) == 0.0  # decision D5, exact
     for s in (0.05, 0.2, 1.0):
-        assert smooth_tractive_force(-s, **SMOOTH) == -smooth_tractive_force(s, **SMOOTH)  # ERRATA #4, exact
+        assert smooth_tractive_force(-s, **SMOOTH) == -smooth_tractive_force(s, **SMOOTH)  # decision D4, exact
 
 
-# ----------------------------------------------------------------------------- eq. (26), ERRATA #14
+# ----------------------------------------------------------------------------- eq. (26), decision D14
 
 
 def test_grouser_ideal_tractive_force_as_printed():
@@ -239,7 +239,7 @@ def test_grouser_tractive_force_as_printed():
 
 @pytest.mark.parametrize("slip", [-1.0, -0.3, 0.0, 1e-6, 0.2, 1.0])
 def test_zero_grouser_height_is_eq23_exactly(slip):
-    # ERRATA #14: h_g = 0 reduces eq. (26) to eq. (23), with no division by zero (b / h_g).
+    # decision D14: h_g = 0 reduces eq. (26) to eq. (23), with no division by zero (b / h_g).
     grousered = grouser_tractive_force(slip, **SMOOTH, grouser_height=0.0, grousers_in_contact=N_G)
     assert grousered == smooth_tractive_force(slip, **SMOOTH)
     assert (grouser_ideal_tractive_force(0.0276, 283.5, 0.23, 170.0, PHI_33, 0.0, N_G)

@@ -123,8 +123,8 @@ def test_thrust_rises_with_slip(soil, wheel, load, s1, s2):
 def test_thrust_is_odd_in_slip(soil, wheel, load, slip):
     resistance = model(soil, wheel)
     forward, backward = resistance.evaluate(load, slip), resistance.evaluate(load, -slip)
-    assert backward.tractive_force == -forward.tractive_force  # ERRATA #4, exactly
-    assert resistance.evaluate(load, 0.0).tractive_force == 0.0  # ERRATA #5, exactly
+    assert backward.tractive_force == -forward.tractive_force  # decision D4, exactly
+    assert resistance.evaluate(load, 0.0).tractive_force == 0.0  # decision D5, exactly
 
 
 @FAST
@@ -207,6 +207,6 @@ def test_slip_ratio_is_bounded_and_matches_the_definitions(speed, angular_speed,
     assert -1.0 <= s <= 1.0
     u = angular_speed * radius
     if speed >= 0.0 and u >= 0.0 and max(u, speed) > 0.0:
-        expected = 1.0 - speed / u if u >= speed else u / speed - 1.0  # ERRATA #3
+        expected = 1.0 - speed / u if u >= speed else u / speed - 1.0  # decision D3
         # atol 1e-15: the two forms round differently at the last bit of a number in [-1, 1].
         assert_allclose(s, expected, rtol=0, atol=1e-15)

@@ -1,4 +1,4 @@
-"""WheelResistance: every force on one wheel (ERRATA #3-#6, #12-#14, #16 and the known LRV facts).
+"""WheelResistance: every force on one wheel (decisions D3-D6, D12-D14, D16 and the known LRV facts).
 
 LRV wheel on lunar-white-paper at W = 283.5 N and s = 0.2, by hand (contact geometry in
 test_contact.py: z = 0.01829543 m, alpha = 0.3002321 rad, l = 0.1227949 m, A = 0.02824283 m^2,
@@ -62,7 +62,7 @@ def test_lrv_wheel_by_hand(lrv_resistance):
 
 
 def test_known_facts_of_the_paper(lrv_resistance):
-    # ERRATA "Known limits": 700 kg LRV, g = 1.62, four wheels -> W = 283.5 N per wheel:
+    # Known limits (docs/decisions.md): 700 kg LRV, g = 1.62, four wheels -> W = 283.5 N per wheel:
     # sinkage 18.3 mm, R_c = 31.8 N, R_b = 95.4 N per leading wheel.
     forces = lrv_resistance.evaluate(700.0 * 1.62 / 4, 0.2)
     assert round(forces.sinkage * 1000.0, 1) == 18.3
@@ -71,7 +71,7 @@ def test_known_facts_of_the_paper(lrv_resistance):
 
 
 def test_bulldozing_is_about_half_of_the_vehicle_resistance(lrv_resistance):
-    # ERRATA #13 and "Known limits": the two front wheels bulldoze, the two rear ones run in their ruts.
+    # decision D13 and "Known limits": the two front wheels bulldoze, the two rear ones run in their ruts.
     # Vehicle: 4 R_c + 2 R_b + 4 R_r = 4 * 31.79868 + 2 * 95.38693 + 4 * 14.175 = 374.6686 N,
     # of which 2 R_b = 190.7739 N = 0.5091803.
     forces = lrv_resistance.evaluate(np.full(4, 283.5), 0.2, bulldozing=np.array([True, True, False, False]))
@@ -81,7 +81,7 @@ def test_bulldozing_is_about_half_of_the_vehicle_resistance(lrv_resistance):
 
 
 def test_max_and_ideal_tractive_force(lrv_resistance):
-    # ERRATA #6: max_tractive_force is H at s = 1, ideal_tractive_force is eq. (25);
+    # decision D6: max_tractive_force is H at s = 1, ideal_tractive_force is eq. (25);
     # the LRV gets f(6.821939) = 0.8535738 of the ideal, "85 %".
     forces = lrv_resistance.evaluate(283.5, 0.2)
     ratio = forces.max_tractive_force / forces.ideal_tractive_force
@@ -92,7 +92,7 @@ def test_max_and_ideal_tractive_force(lrv_resistance):
 
 
 def test_braked_rolling_coefficient(lrv_resistance):
-    # ERRATA #12: the braked c_f = 0.2 gives R_r = 283.5 * 0.2 = 56.7 N; total 31.79868 + 95.38693 + 56.7.
+    # decision D12: the braked c_f = 0.2 gives R_r = 283.5 * 0.2 = 56.7 N; total 31.79868 + 95.38693 + 56.7.
     forces = lrv_resistance.evaluate(283.5, 0.2, braked=True)
     assert_allclose(forces.rolling, 56.7, rtol=1e-12)  # one multiplication
     assert_allclose(forces.total_resistance, 183.8856, rtol=1e-6)  # 7-figure literal
@@ -100,11 +100,11 @@ def test_braked_rolling_coefficient(lrv_resistance):
     assert_allclose(both.rolling, [14.175, 56.7], rtol=1e-12)  # one multiplication each
 
 
-# ----------------------------------------------------------------------------- ERRATA decisions
+# ----------------------------------------------------------------------------- modelling decisions
 
 
 def test_no_bulldozing_on_a_trailing_wheel(lrv_resistance):
-    # ERRATA #13: bulldozing=False gives exactly zero R_b; the single-wheel default is a leading wheel.
+    # decision D13: bulldozing=False gives exactly zero R_b; the single-wheel default is a leading wheel.
     trailing = lrv_resistance.evaluate(283.5, 0.2, bulldozing=False)
     assert trailing.bulldozing == 0.0
     assert trailing.total_resistance == trailing.compression + trailing.rolling
@@ -116,7 +116,7 @@ def test_no_bulldozing_on_a_trailing_wheel(lrv_resistance):
 
 
 def test_zero_slip_gives_exactly_zero_thrust(lrv_resistance):
-    # ERRATA #5: H(0) = 0 exactly, without a warning (warnings are errors in this suite).
+    # decision D5: H(0) = 0 exactly, without a warning (warnings are errors in this suite).
     assert lrv_resistance.evaluate(283.5, 0.0).tractive_force == 0.0
     towed = lrv_resistance.evaluate(283.5)  # no slip and no speeds: a towed wheel
     assert towed.slip == 0.0 and towed.tractive_force == 0.0
@@ -126,7 +126,7 @@ def test_zero_slip_gives_exactly_zero_thrust(lrv_resistance):
 
 @pytest.mark.parametrize("slip", [1e-9, 0.05, 0.2, 0.7, 1.0])
 def test_braking_thrust_is_odd_in_slip(lrv_resistance, slip):
-    # ERRATA #4: H(-s) = -H(s), exactly; the resistances do not depend on the sign.
+    # decision D4: H(-s) = -H(s), exactly; the resistances do not depend on the sign.
     forward, backward = lrv_resistance.evaluate(283.5, slip), lrv_resistance.evaluate(283.5, -slip)
     assert backward.tractive_force == -forward.tractive_force
     assert backward.max_tractive_force == forward.max_tractive_force > 0.0
@@ -141,7 +141,7 @@ def test_braking_thrust_is_odd_in_slip(lrv_resistance, slip):
     (0.0, 1.0, 1.0),   # spinning in place
 ])
 def test_slip_from_speeds_is_bounded(lrv_resistance, speed, omega_r, slip):
-    # ERRATA #3.  omega = (omega r) / 0.409; rtol 1e-15: dividing and multiplying by r rounds twice.
+    # decision D3.  omega = (omega r) / 0.409; rtol 1e-15: dividing and multiplying by r rounds twice.
     forces = lrv_resistance.evaluate(283.5, speed=speed, angular_speed=omega_r / 0.409)
     assert_allclose(forces.slip, slip, rtol=1e-15, atol=0)
     if slip == -1.0:
@@ -151,7 +151,7 @@ def test_slip_from_speeds_is_bounded(lrv_resistance, speed, omega_r, slip):
 
 
 def test_grousered_wheel_eq26_as_printed(lunar_soil, grousered_wheel):
-    # ERRATA #14, N = 16, h_g = 0.02 m on the LRV wheel at W = 283.5 N:
+    # decision D14, N = 16, h_g = 0.02 m on the LRV wheel at W = 283.5 N:
     # N_g = 16 * 0.1227949 / (pi * 0.818) = 0.7645346
     # A c (1 + (2 h_g / b) N_g) = 4.801281 * (1 + 0.1739130 * 0.7645346) = 4.801281 * 1.132963 = 5.439671
     # W tan(phi) (1 + 0.64 (h_g / b) atan(b / h_g)) = 184.1071 * (1 + 0.64 * 0.08695652 * 1.484058)
@@ -168,7 +168,7 @@ def test_grousered_wheel_eq26_as_printed(lunar_soil, grousered_wheel):
 
 
 def test_zero_grouser_height_is_the_smooth_wheel(lunar_soil, lrv_wheel):
-    # ERRATA #14: eq. (26) with h_g = 0 is eq. (23), exactly.
+    # decision D14: eq. (26) with h_g = 0 is eq. (23), exactly.
     counted = resistance(lunar_soil, lrv_wheel.replace(grouser_count=16))
     smooth = resistance(lunar_soil, lrv_wheel)
     for slip in (-1.0, -0.2, 0.0, 0.2, 1.0):
@@ -180,7 +180,7 @@ def test_zero_grouser_height_is_the_smooth_wheel(lunar_soil, lrv_wheel):
 
 @pytest.mark.parametrize("load", [1e5, 1e6, 1e9])
 def test_embedded_wheel_has_finite_forces(lrv_resistance, load):
-    # ERRATA #16: z >= D/2 clamps alpha at pi/2 and l at pi D / 4 = 0.6424557 m; nothing is NaN.
+    # decision D16: z >= D/2 clamps alpha at pi/2 and l at pi D / 4 = 0.6424557 m; nothing is NaN.
     forces = lrv_resistance.evaluate(load, 0.3)
     assert forces.embedded is True and forces.overloaded is True
     assert forces.contact_angle == math.pi / 2

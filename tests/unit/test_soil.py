@@ -1,4 +1,4 @@
-"""SoilParameter and the bundled presets (white paper Table 1, ERRATA #1, #2, #9)."""
+"""SoilParameter and the bundled presets (white paper Table 1, decisions D1, D2, D9)."""
 
 from __future__ import annotations
 
@@ -15,10 +15,10 @@ def test_lunar_white_paper_preset_is_table_1(lunar_soil):
     assert lunar_soil.name == "lunar-white-paper"
     assert lunar_soil.n == 1.0
     assert lunar_soil.k_c == 1400.0
-    # ERRATA #1: Table 1 and the Lunar Sourcebook give 820000 N/m^3 (section III.A.1 says 830000).
+    # decision D1: Table 1 and the Lunar Sourcebook give 820000 N/m^3 (section III.A.1 says 830000).
     assert lunar_soil.k_phi == 820000.0
     assert lunar_soil.cohesion == 170.0
-    # ERRATA #2: phi = 33 deg, stored in radians.
+    # decision D2: phi = 33 deg, stored in radians.
     assert lunar_soil.friction_angle == math.radians(33.0)
     assert lunar_soil.unit_weight == 2470.0
     assert lunar_soil.shear_modulus == 0.018  # Table 1: K = 0.018 m
@@ -37,12 +37,12 @@ def test_table_1_constants_from_the_preset(lunar_soil, field, hand, table):
     value = getattr(lunar_soil, field)
     assert type(value) is float
     assert_allclose(value, hand, rtol=1e-6)  # rtol 1e-6: the hand values have 7 significant figures
-    assert f"{value:.4g}" == table  # ERRATA #2: Table 1 to 4 significant figures
+    assert f"{value:.4g}" == table  # decision D2: Table 1 to 4 significant figures
 
 
 def test_lunar_sourcebook_preset():
     soil = SoilParameter.from_preset("lunar-sourcebook")
-    assert soil.k_phi == 820000.0  # ERRATA #1 (Lunar Sourcebook Table 9.14: 0.82 N/cm^3)
+    assert soil.k_phi == 820000.0  # decision D1 (Lunar Sourcebook Table 9.14: 0.82 N/cm^3)
     assert soil.friction_angle == math.radians(35.0)
     assert soil.shear_modulus == 0.0178  # the paper's "about 1.78 cm"
     # N_q at 35 deg, hand value from test_formulas_bearing.py; rtol 1e-6: 7 figures.
@@ -73,7 +73,7 @@ def test_preset_overrides_fill_missing_values():
     assert soil.k_c == 990.0 and soil.n == 1.1  # the rest from the preset
 
 
-# ----------------------------------------------------------------------------- ERRATA #2: overrides
+# ----------------------------------------------------------------------------- decision D2: overrides
 
 
 def test_n_c_override_and_k_c_follows(lunar_soil):
@@ -114,7 +114,7 @@ def test_replace_keeps_overrides():
     assert_allclose(soil.K_c, 33.08066, rtol=1e-6)
 
 
-# ----------------------------------------------------------------------------- ERRATA #9: phi = 0
+# ----------------------------------------------------------------------------- decision D9: phi = 0
 
 
 def test_cohesive_soil_uses_the_limits():

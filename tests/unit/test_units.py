@@ -19,7 +19,7 @@ from terramech.units import format_quantity, to_si
     ("33 degree", "rad", 0.5759587),
     ("1.4 kN/m^2", "N/m^2", 1400.0),
     ("820000 N/m^3", "N/m^3", 820000.0),
-    ("0.82 N/cm^3", "N/m^3", 820000.0),  # the Lunar Sourcebook's unit (ERRATA #1)
+    ("0.82 N/cm^3", "N/m^3", 820000.0),  # the Lunar Sourcebook's unit (decision D1)
     ("5 ms", "s", 0.005),
     ("1.78 cm", "m", 0.0178),
     ("283.5 N", "N", 283.5),

@@ -18,7 +18,7 @@ def test_lrv_wheel(lrv_wheel):
     # pi D = pi * 0.818 = 2.569823 m; rtol 1e-6: 7 figures.
     assert_allclose(lrv_wheel.circumference, 2.569823, rtol=1e-6)
     assert lrv_wheel.rolling_coefficient == 0.05
-    assert lrv_wheel.braked_rolling_coefficient == 0.2  # ERRATA #12: two c_f values
+    assert lrv_wheel.braked_rolling_coefficient == 0.2  # decision D12: two c_f values
     assert lrv_wheel.grouser_count == 0 and lrv_wheel.grouser_height == 0.0
     assert not lrv_wheel.has_grousers
 
@@ -40,7 +40,7 @@ def test_grousers(grousered_wheel):
 
 
 def test_grouser_count_without_height_is_smooth():
-    # eq. (26) with h_g = 0 is eq. (23) (ERRATA #14); such a wheel is treated as smooth.
+    # eq. (26) with h_g = 0 is eq. (23) (decision D14); such a wheel is treated as smooth.
     assert not WheelParameter(0.818, 0.23, grouser_count=16).has_grousers
 
 

@@ -19,8 +19,8 @@ from ..units import to_si
 __all__ = ["register", "run", "LRV_WHEEL"]
 
 # The default wheel: Apollo Lunar Roving Vehicle.  Diameter and width are the
-# LRV's 32.2 in x 9 in wire-mesh wheel (as in the white paper's ERRATA "known
-# limits").  The two rolling coefficients are estimates, not measured values.
+# LRV's 32.2 in x 9 in wire-mesh wheel (as in the known limits of the paper's model,
+# docs/decisions.md).  The two rolling coefficients are estimates, not measured values.
 LRV_WHEEL = {
     "diameter": "0.818 m",
     "width": "0.23 m",
@@ -330,7 +330,7 @@ def format_report(forces, resistance, args) -> str:
         elif name == "drawbar_pull" and value < 0.0:
             note = "  (negative: resistance exceeds thrust)"
         lines.append(f"  {name:<{width}}  {symbol:<8} {_number(value):>12}  {unit:<5} {equation}{note}")
-    lines.append("soil constants (from phi, ERRATA #2)")
+    lines.append("soil constants (from phi, decision D2)")
     for name, equation in (("N_q", "eq. 12"), ("N_c", "eq. 13"), ("N_gamma", "eq. 14"),
                            ("K_c", "eq. 20"), ("K_gamma", "eq. 21")):
         lines.append(f"  {name:<{width}}  {name:<8} {_number(getattr(soil, name)):>12}  {'-':<5} {equation}")
@@ -340,7 +340,7 @@ def format_report(forces, resistance, args) -> str:
                  f"W = {_number(forces.normal_load)} N {relation} W_s = {_number(forces.safe_load)} N (eq. 11)")
     lines.append(f"  {'embedded':<{width}}  {'yes' if forces.embedded else 'no':<8} "
                  f"z = {_number(forces.sinkage)} m {'>=' if forces.embedded else '<'} D/2 = {_number(wheel.radius)} m"
-                 + (" (geometry clamped, ERRATA #16)" if forces.embedded else ""))
+                 + (" (geometry clamped, decision D16)" if forces.embedded else ""))
     return "\n".join(lines)
 
 

@@ -50,7 +50,7 @@ def bearing_capacity_factor_c(friction_angle, N_q=None):
     """Terzaghi's cohesion bearing capacity factor N_c, eq. (13).
 
     ``N_c = (N_q - 1) / tan(phi)``.  At phi = 0 eq. (13) is 0/0; the exact limit
-    3 pi/2 + 1 is used (ERRATA #9).  N_q - 1 is evaluated without cancellation as
+    3 pi/2 + 1 is used (decision D9).  N_q - 1 is evaluated without cancellation as
     ``(expm1(a) + sin(phi)) / (1 - sin(phi))``, which equals eq. (12) minus one
     because 2 cos**2(pi/4 + phi/2) = 1 - sin(phi).
 
@@ -84,7 +84,7 @@ def bearing_capacity_factor_gamma(friction_angle, N_q=None):
 
     ``N_gamma = 2 (N_q + 1) tan(phi) / (1 + 0.4 sin(4 phi))``.  A fit to Terzaghi's
     tabulated values, a few per cent above them at lunar friction angles; used
-    because it is the paper's (ERRATA #10).
+    because it is the paper's (decision D10).
 
     Parameters
     ----------
@@ -136,7 +136,7 @@ def density_deformation_modulus(friction_angle, N_gamma=None, N_q=None):
 
     Without an explicit ``N_gamma``, eq. (14) is substituted, which cancels the
     division: ``2 N_gamma / tan(phi) = 4 (N_q + 1) / (1 + 0.4 sin(4 phi))``; at phi = 0
-    this gives the exact limit K_gamma = 9 (ERRATA #9).
+    this gives the exact limit K_gamma = 9 (decision D9).
 
     Parameters
     ----------
@@ -167,7 +167,7 @@ def safe_load(contact_area, sinkage, width, cohesion, unit_weight, N_c, N_q, N_g
     """Safe wheel load from Terzaghi's bearing capacity, eq. (11).
 
     ``W_s = A (c N_c + gamma z N_q + gamma b N_gamma / 2)``.  The footing width is the
-    wheel width b, as printed (ERRATA #11: Terzaghi's footing width is the smaller
+    wheel width b, as printed (decision D11: Terzaghi's footing width is the smaller
     contact dimension, which for a long narrow patch would be b anyway but for the
     LRV is the contact length).
 

@@ -58,8 +58,8 @@ def sinkage(normal_load, diameter, width, k_c, k_phi, n):
     ``z = (3 W / ((3 - n) (k_c + b k_phi) sqrt(D)))**(2 / (2 n + 1))``.
 
     The closed form rests on Bekker's approximation of the contact arc; it is exact
-    for n = 0 and n = 1 and a few per cent off in between (ERRATA #8).  The wheel
-    sinkage of the whole library is this one (ERRATA #15), not the plate sinkage of
+    for n = 0 and n = 1 and a few per cent off in between (decision D8).  The wheel
+    sinkage of the whole library is this one (decision D15), not the plate sinkage of
     eq. (4).
 
     Parameters
@@ -161,7 +161,7 @@ def angle_of_attack(sinkage, diameter):
     """Angle of attack (contact angle) of the wheel on the soil, eq. (18).
 
     ``alpha = acos(1 - 2 z / D)``.  Where the sinkage reaches the axle (z >= D/2) the
-    wheel is embedded and the angle is clamped at pi/2 (ERRATA #16).
+    wheel is embedded and the angle is clamped at pi/2 (decision D16).
 
     Parameters
     ----------
@@ -183,7 +183,7 @@ def angle_of_attack(sinkage, diameter):
 def contact_length(sinkage, diameter):
     """Length of the contact arc, eq. (24): ``l = (D / 2) acos(1 - 2 z / D)``.
 
-    Clamped at the axle like :func:`angle_of_attack` (ERRATA #16).
+    Clamped at the axle like :func:`angle_of_attack` (decision D16).
 
     Parameters
     ----------
@@ -255,7 +255,7 @@ def bulldozing_resistance(
     there, without division by zero.  Its factor sin(alpha + phi) / (sin(alpha) cos(phi))
     is evaluated as the identical 1 + tan(phi) / tan(alpha) (angle-sum formula), which
     is faster and as accurate for the contact angles of eq. (18), 0 <= alpha <= pi/2.
-    Applies to leading wheels only (ERRATA #13).
+    Applies to leading wheels only (decision D13).
 
     Parameters
     ----------
@@ -313,7 +313,7 @@ def rolling_resistance(normal_load, rolling_coefficient):
 
     ``R_r = W c_f``.  The paper writes the level-ground vehicle weight W_v; the
     library takes the wheel's normal load everywhere (on a slope the caller passes
-    W cos(theta) shares, ERRATA #12).
+    W cos(theta) shares, decision D12).
 
     Parameters
     ----------

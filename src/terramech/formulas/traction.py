@@ -2,7 +2,7 @@
 
 White paper eqs. (3) and (22)–(27).  Sources: Janosi & Hanamoto (1961) for the
 shear-displacement law behind eq. (23); Wong, *Theory of Ground Vehicles* (2008)
-for the bounded skid definition of slip (ERRATA #3); Akin, after Bekker (1969),
+for the bounded skid definition of slip (decision D3); Akin, after Bekker (1969),
 for eq. (26).
 """
 
@@ -53,7 +53,7 @@ def slip_ratio(speed, angular_speed, radius):
     """Longitudinal slip of a wheel, eq. (22) with the bounded skid definition.
 
     Driving (omega r >= V >= 0): ``s = 1 - V / (omega r)`` in [0, 1] (eq. 22).
-    Braking (omega r < V): ``s = omega r / V - 1`` in [-1, 0) (ERRATA #3, Wong).
+    Braking (omega r < V): ``s = omega r / V - 1`` in [-1, 0) (decision D3, Wong).
     Both at rest: s = 0.  In general ``s = (omega r - V) / max(|omega r|, |V|)``,
     clipped to [-1, 1], which is the two definitions above for forward motion and
     gives reversing the sign of the thrust it produces.
@@ -105,8 +105,8 @@ def shear_displacement_factor(slip, contact_length, shear_modulus):
     """The slip bracket of eqs. (23) and (26), odd in slip.
 
     ``f = sign(s) [1 - K / (|s| l) (1 - exp(-|s| l / K))]`` (Janosi & Hanamoto 1961).
-    f(0) = 0 is the exact limit of the 0/0 at zero slip (ERRATA #5) and braking
-    gives f(-s) = -f(s) (ERRATA #4).
+    f(0) = 0 is the exact limit of the 0/0 at zero slip (decision D5) and braking
+    gives f(-s) = -f(s) (decision D4).
 
     Parameters
     ----------
@@ -136,7 +136,7 @@ def shear_displacement_factor(slip, contact_length, shear_modulus):
 def ideal_tractive_force(contact_area, normal_load, cohesion, friction_angle):
     """Ideal soil thrust of a smooth wheel, eq. (25): ``H = A c + W tan(phi)``.
 
-    The limit of eq. (23) as |s| l / K grows without bound (ERRATA #6); a real wheel
+    The limit of eq. (23) as |s| l / K grows without bound (decision D6); a real wheel
     at s = 1 reaches only part of it.
 
     Parameters
@@ -166,7 +166,7 @@ def grouser_ideal_tractive_force(
     """First bracket of eq. (26): the ideal thrust of a grousered wheel.
 
     ``A c (1 + 2 h_g N_g / b) + W tan(phi) (1 + 0.64 (h_g / b) atan(b / h_g))``, implemented
-    exactly as printed (ERRATA #14).  At h_g = 0 the last term is the limit 0 and the
+    exactly as printed (decision D14).  At h_g = 0 the last term is the limit 0 and the
     expression is eq. (25) exactly.
 
     Parameters
@@ -210,7 +210,7 @@ def smooth_tractive_force(slip, normal_load, contact_length, width, cohesion, fr
     """Tractive force of a smooth wheel, eq. (23).
 
     ``H = (A c + W tan(phi)) [1 - K / (s l) (1 - exp(-s l / K))]`` with A = b l, odd in
-    slip (ERRATA #4) and 0 at s = 0 (ERRATA #5).
+    slip (decision D4) and 0 at s = 0 (decision D5).
 
     Parameters
     ----------
@@ -243,7 +243,7 @@ def grouser_tractive_force(
     slip, normal_load, contact_length, width, cohesion, friction_angle, shear_modulus,
     grouser_height, grousers_in_contact,
 ):
-    """Tractive force of a grousered wheel, eq. (26), exactly as printed (ERRATA #14).
+    """Tractive force of a grousered wheel, eq. (26), exactly as printed (decision D14).
 
     ``H = [A c (1 + 2 h_g N_g / b) + W tan(phi) (1 + 0.64 (h_g / b) atan(b / h_g))] f(s)``
     with f the slip bracket of eq. (23).  Reduces to eq. (23) exactly at h_g = 0.
