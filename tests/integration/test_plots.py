@@ -230,7 +230,7 @@ def test_profile_marks_stops_soil_zones_and_the_end(stop_run):
     ax = figure.axes[0]
     texts = legend_texts(ax)
     assert {"terrain", "rover track", "stop", "soil: lunar-white-paper", "soil: lunar-sourcebook"} <= set(texts)
-    assert f"end (completed, {saved['position'][-1]:.1f} m)" in texts
+    assert f"end (completed, {saved.summary['distance']:.1f} m)" in texts
     stop = next(line for line in ax.get_lines() if line.get_label() == "stop")
     assert stop.get_xdata()[0] == 10.0
     assert "stop 3 s" in {text.get_text() for text in ax.texts}

@@ -457,8 +457,11 @@ def profile_figure(data: RunData):
                        label=f"soil: {zone.soil.name or zone.soil.source or f'zone {k + 1}'}")
         for k, slope in enumerate(terrain.segment_slope):
             mid = 0.5 * (xs[k] + xs[k + 1])
+            # beside a sloped segment on its upper side (left of a climb, right of a descent), above a level one
+            offset, align = ((0, 10), "center") if slope == 0 else ((-10, 4), "right") if slope > 0 else \
+                ((10, 4), "left")
             ax.annotate(f"{math.degrees(slope):+.1f}°".replace("+0.0", "0"), (mid, 0.5 * (zs[k] + zs[k + 1])),
-                        xytext=(0, 10), textcoords="offset points", ha="center", va="bottom", fontsize="small",
+                        xytext=offset, textcoords="offset points", ha=align, va="bottom", fontsize="small",
                         color="0.25", bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.8})
     else:
         xs, zs = x, z
@@ -471,10 +474,12 @@ def profile_figure(data: RunData):
     if data.stuck:
         where = float(data.summary["stuck_position"])
         height = float(np.interp(where, xs, zs))
-        ax.plot([where], [height], "X", color="tab:red", markersize=11, zorder=5, label=f"stuck at {where:.1f} m")
+        ax.plot([where], [height], "X", color="tab:red", markersize=11, zorder=5, clip_on=False,
+                label=f"stuck at {where:.1f} m")
     else:
-        ax.plot([x[-1]], [z[-1]], "o", color="tab:green", markersize=7, zorder=5,
-                label=f"end ({data.summary.get('termination', '')}, {x[-1]:.1f} m)")
+        end = float(data.summary.get("distance", x[-1]))
+        ax.plot([end], [np.interp(end, xs, zs)], "o", color="tab:green", markersize=7, zorder=5, clip_on=False,
+                label=f"end ({data.summary.get('termination', '')}, {end:.1f} m)")
     ax.set_xlabel("horizontal distance [m]")
     ax.set_ylabel("elevation [m]")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize="small")
