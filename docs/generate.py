@@ -1,0 +1,778 @@
+"""Regenerate every number, output block and figure of docs/ from the code.
+
+    python docs/generate.py              rewrite the generated blocks and the figures in docs/img/
+    python docs/generate.py --check      compare only: print a diff per stale block, exit 1 if any
+    python docs/generate.py --list       the generators, where they are used, which run full simulations
+    python docs/generate.py --only NAME  (repeatable) regenerate or check these blocks only
+
+A page marks a generated region with two HTML comments, which Markdown does not show:
+
+    <!-- generated: NAME -->
+    ...
+    <!-- end generated -->
+
+A region that starts on its own line holds a block (a console session, a table); a region
+inside a line holds one value.  Each NAME is a function below, registered with
+``@generator``, that runs the real command or API: ``terramech`` subcommands through
+``terramech.cli.main``, scenario runs, ``load_result``.  A TOML example on a page that a
+generator runs is marked ``<!-- example: FILE.toml -->`` just before its code fence, so
+the page's own example is what runs.
+
+Simulations are cached for one invocation: every block that shows the default scenario
+uses the same run.  Benchmark figures cannot be recomputed deterministically; their blocks
+are filled from the JSON files the benchmarks write into ``benchmarks/results/``, and a
+missing file leaves the block as it is (``--check`` reports it as skipped).
+
+``--check`` compares numbers with a relative tolerance of 1e-7: a vectorised ``exp`` or
+``tan`` may differ in the last bit between CPUs, and a run of 40 000 steps carries such a
+difference into the printed digits of a full-precision float (JSON output).  A stale
+number differs by far more.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import difflib
+import io
+import json
+import math
+import os
+import re
+import shlex
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+DOCS = Path(__file__).resolve().parent
+ROOT = DOCS.parent
+IMAGES = DOCS / "img"
+BENCHMARK_RESULTS = ROOT / "benchmarks" / "results"
+if str(ROOT / "src") not in sys.path:           # run from a checkout: this checkout's terramech
+    sys.path.insert(0, str(ROOT / "src"))
+
+REGION = re.compile(r"<!-- generated: (?P<name>[\w.-]+) -->(?P<body>.*?)<!-- end generated -->", re.S)
+EXAMPLE = re.compile(r"<!-- example: (?P<file>[\w.-]+) -->\s*```\w*\n(?P<text>.*?)```", re.S)
+NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
+RTOL = 1e-7
+
+
+class MissingSource(Exception):
+    """A block's data file (a benchmark's JSON) does not exist; the block is left as it is."""
+
+
+@dataclass(frozen=True)
+class Generator:
+    name: str
+    function: object
+    simulation: str          # "none", "short" (seconds of compute) or "full" (full default-length scenarios)
+    source: str | None       # a benchmark JSON file the block is filled from
+
+
+GENERATORS: dict[str, Generator] = {}
+
+
+def generator(name: str, *, simulation: str = "none", source: str | None = None):
+    def register(function):
+        GENERATORS[name] = Generator(name, function, simulation, source)
+        return function
+    return register
+
+
+# --------------------------------------------------------------------------- running the real things
+
+
+class Workspace:
+    """A scratch directory in which commands run (so they print short relative paths), and a cache.
+
+    ``cli`` runs ``terramech`` in-process and caches its output per command line;
+    ``result`` gives a saved run of a scenario with overrides, reusing any run a ``cli``
+    call already made of the same scenario and overrides.
+    """
+
+    def __init__(self, root=None, pages=None, *, keep=False):
+        self._tmp = None
+        if root is None:
+            self._tmp = tempfile.TemporaryDirectory(prefix="terramech-docs-")
+            root = self._tmp.name
+        self.root = Path(root)
+        self.root.mkdir(parents=True, exist_ok=True)
+        self.pages = pages if pages is not None else read_pages()
+        self._cli, self._runs, self._memo = {}, {}, {}
+        self._keep = self.root / "cache.json" if keep else None
+        if self._keep is not None and self._keep.is_file():     # --workspace: runs of an earlier invocation
+            cached = json.loads(self._keep.read_text(encoding="utf-8"))
+            self._cli = {command: tuple(value) for command, value in cached["cli"].items()}
+            self._runs = {(scenario, tuple(overrides)): self.root / directory
+                          for scenario, overrides, directory in cached["runs"]}
+        for text in self.pages.values():
+            for example in EXAMPLE.finditer(text):
+                (self.root / example["file"]).write_text(example["text"], encoding="utf-8")
+
+    def close(self):
+        if self._tmp is not None:
+            self._tmp.cleanup()
+            self._tmp = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    @contextlib.contextmanager
+    def inside(self):
+        old = os.getcwd()
+        os.chdir(self.root)
+        try:
+            yield
+        finally:
+            os.chdir(old)
+
+    def cli(self, command: str):
+        """``(status, stdout, stderr)`` of a ``terramech ...`` command line, written as in a shell."""
+        if command not in self._cli:
+            from terramech.cli import main
+
+            argv = shlex.split(command)
+            assert argv[0] == "terramech", command
+            out, err = io.StringIO(), io.StringIO()
+            with self.inside(), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+                status = main(argv[1:])
+            self._cli[command] = (status, out.getvalue(), err.getvalue())
+            if argv[1] == "run" and status == 0:
+                key, directory = _run_key(argv[2:])
+                if directory is not None:
+                    self._runs.setdefault(key, self.root / directory)
+            self._save()
+        return self._cli[command]
+
+    def _save(self):
+        if self._keep is not None:
+            runs = [[scenario, list(overrides), str(path.relative_to(self.root))]
+                    for (scenario, overrides), path in self._runs.items()]
+            self._keep.write_text(json.dumps({"cli": self._cli, "runs": runs}), encoding="utf-8")
+
+    def console(self, *commands: str, stderr: bool = False) -> str:
+        """A console block: each ``$ command`` followed by what it printed."""
+        lines = []
+        for command in commands:
+            status, out, err = self.cli(command)
+            lines.append(f"$ {command}")
+            text = (out + err) if stderr else out
+            lines.extend(text.rstrip("\n").splitlines())
+        return "```console\n" + "\n".join(lines) + "\n```"
+
+    def result(self, scenario: str, *overrides: str):
+        """The saved result of ``terramech run SCENARIO --set ...`` (run once per invocation)."""
+        import terramech
+
+        key = (scenario, _normal(overrides))
+        if key not in self._runs and key in SHOWN_RUNS:       # the run a page shows: run it as shown
+            self.cli(SHOWN_RUNS[key])
+        if key not in self._runs:
+            directory = f"runs/run-{len(self._runs)}"
+            sets = " ".join(f"--set {shlex.quote(o)}" for o in overrides)
+            status, _, err = self.cli(f"terramech run {shlex.quote(scenario)} --out {directory} --quiet "
+                                      f"--no-plots {sets}".strip())
+            if status != 0:
+                raise RuntimeError(f"terramech run {scenario} {overrides} failed: {err}")
+            self._runs[key] = self.root / directory
+        return terramech.load_result(self._runs[key])
+
+    def memo(self, key, compute):
+        if key not in self._memo:
+            self._memo[key] = compute()
+        return self._memo[key]
+
+
+def _normal(overrides) -> tuple:
+    """Overrides as the shell hands them over: ``time_step="20 ms"`` and ``'time_step=20 ms'`` alike."""
+    return tuple(" ".join(shlex.split(o)) for o in overrides)
+
+
+def _run_key(args):
+    """``((scenario, overrides), out)`` of ``terramech run`` arguments."""
+    scenario, overrides, out, rest = "apollo15-traverse", [], None, list(args)
+    while rest:
+        arg = rest.pop(0)
+        if arg == "--set":
+            overrides.append(rest.pop(0))
+        elif arg == "--out":
+            out = rest.pop(0)
+        elif not arg.startswith("--"):
+            scenario = arg
+    return (scenario, _normal(overrides)), out
+
+
+def session(ws: Workspace, code: str) -> str:
+    """A Python session: each ``>>> `` statement run, each expression's repr printed after it."""
+    import pandas as pd
+
+    namespace = {}
+    lines = []
+    with ws.inside(), pd.option_context("display.width", 100, "display.max_columns", 20):
+        for statement in code.strip("\n").split("\n"):
+            lines.append(f">>> {statement}")
+            source = statement.split("  #")[0].strip()
+            try:
+                compiled = compile(source, "<docs>", "eval")
+            except SyntaxError:
+                exec(compile(source, "<docs>", "exec"), namespace)
+                continue
+            value = eval(compiled, namespace)
+            if value is not None:
+                lines.append(repr(value))
+    return "```python\n" + "\n".join(lines) + "\n```"
+
+
+def fmt(value, digits=4, unit="") -> str:
+    """``value`` to ``digits`` significant figures, as the run summary prints it."""
+    return f"{value:.{digits}g}{' ' + unit if unit else ''}"
+
+
+def percent(value, digits=2) -> str:
+    return f"{100 * value:.{digits}g} %"
+
+
+def degrees(radians: float) -> str:
+    return f"{math.degrees(radians):.3g}°".replace("-", "−")
+
+
+# --------------------------------------------------------------------------- cli-run.md
+
+DEFAULT_RUN = "terramech run --out out/apollo15-traverse"
+SLOPE_JSON = 'terramech run slope-climb --out out/slope --json --no-plots --set simulation.time_step="20 ms"'
+SHOWN_RUNS = {("apollo15-traverse", ()): DEFAULT_RUN,
+              ("slope-climb", ("simulation.time_step=20 ms",)): SLOPE_JSON}
+
+
+@generator("run-default", simulation="full")
+def run_default(ws):
+    ws.cli(DEFAULT_RUN)
+    listing = "  ".join(sorted(p.name for p in (ws.root / "out/apollo15-traverse").iterdir()))
+    return ws.console(DEFAULT_RUN)[:-3] + f"$ ls out/apollo15-traverse\n{listing}\n```"
+
+
+@generator("run-default-steps", simulation="full")
+def run_default_steps(ws):
+    s = ws.result("apollo15-traverse").summary
+    return f"{round(s['duration'] / 0.01)} steps"
+
+
+@generator("run-default-rows", simulation="full")
+def run_default_rows(ws):
+    result = ws.result("apollo15-traverse")
+    rows = len(result["time"])
+    size = (result.path / "timeseries.csv").stat().st_size
+    steps = round(result.summary["duration"] / 0.01)
+    return (f"{rows} rows, {size / 1e6:.2g} MB for the 1 km traverse, where every step would be {steps} rows "
+            f"and about {size * steps / rows / 1e6:.2g} MB")
+
+
+@generator("run-default-columns", simulation="full")
+def run_default_columns(ws):
+    result = ws.result("apollo15-traverse")
+    wheels = len(result.summary["wheels"])
+    per_wheel = sum(1 for name in result.timeseries if name.startswith(result.summary["wheels"][0] + "."))
+    rover = len(result.timeseries) - wheels * per_wheel
+    return f"{rover} + {wheels} × {per_wheel} = {len(result.timeseries)} columns"
+
+
+@generator("run-slope-json", simulation="short")
+def run_slope_json(ws):
+    return ws.console(SLOPE_JSON)
+
+
+@generator("load-result-session", simulation="full")
+def load_result_session(ws):
+    ws.cli(DEFAULT_RUN)
+    rows = len(ws.result("apollo15-traverse")["time"])
+    every = max(1, int(round(rows / 4, -2)))
+    return session(ws, f"""import terramech
+result = terramech.load_result("out/apollo15-traverse")
+result.summary["termination"], result.summary["distance"]
+result["speed"][-1], result.units["speed"]            # numpy arrays, units by column
+df = result.to_pandas()                                 # needs pandas
+df.shape
+df[["time", "position", "speed", "axle1_left.slip", "axle1_left.regime"]].iloc[::{every}]
+result.config["simulation"]["time_step"]               # the resolved config, as read by tomllib""")
+
+
+@generator("run-scenario-session", simulation="short")
+def run_scenario_session(ws):
+    return session(ws, """import terramech
+outcome = terramech.run_scenario("slope-climb", ['simulation.time_step="20 ms"'], out="out/slope")
+outcome["summary"]["termination"], outcome["summary"]["stuck_position"]""")
+
+
+@generator("plot-command", simulation="short")
+def plot_command(ws):
+    ws.cli(SLOPE_JSON)
+    return ws.console("terramech plot out/slope", "terramech plot out/slope --out figures/slope")
+
+
+@generator("scenarios-cli")
+def scenarios_cli(ws):
+    return ws.console("terramech scenarios --json", "terramech scenarios")
+
+
+# --------------------------------------------------------------------------- scenarios.md
+
+BROKEN = [  # a copy of apollo15-traverse.toml with six mistakes
+    ('mass = "697 kg"', "mass = 697"),
+    ('diameter = "81.8 cm"', 'diameter = "5 kg"'),
+    ("grouser_count = 0", 'grouser_count = "zero"'),
+    ('torque = "150 N m"', 'torque = "-150 N m"'),
+    ('preset = "lunar-white-paper"', 'preset = "lunar-white-papr"'),
+    ('target_speed = "3 m/s"', 'target_sped = "3 m/s"'),
+]
+
+
+def _broken_file(ws, name, replacements, scenario="apollo15-traverse"):
+    from terramech.config import scenario_path
+
+    text = scenario_path(scenario).read_text(encoding="utf-8")
+    for old, new in replacements:
+        if text.count(old) != 1:
+            raise RuntimeError(f"{scenario}.toml no longer holds {old!r} exactly once; update docs/generate.py")
+        text = text.replace(old, new)
+    (ws.root / name).write_text(text, encoding="utf-8")
+
+
+@generator("minimal-run", simulation="short")
+def minimal_run(ws):
+    return ws.console("terramech run minimal.toml --out m --no-plots")
+
+
+@generator("broken-config")
+def broken_config(ws):
+    _broken_file(ws, "broken.toml", BROKEN)
+    return ws.console("terramech run broken.toml", stderr=True)
+
+
+@generator("other-config-errors")
+def other_config_errors(ws):
+    _broken_file(ws, "no-mass.toml", [('mass = "697 kg"', "")])
+    _broken_file(ws, "zone.toml", [('preset = "lunar-white-paper"',
+                                    'n = 1\nk_c = "1400 N/m^2"\nk_phi = "820000 N/m^3"\nfriction_angle = "33 deg"\n'
+                                    'unit_weight = "2470 N/m^3"')])
+    return ws.console(
+        "terramech run no-mass.toml",
+        "terramech run --set simulation.wobble=1",
+        'terramech run --set simulaton.time_step="5 ms"',
+        'terramech run soft-soil --set terrain.soil.1.k_phi="80000 N/m^3"',
+        "terramech run zone.toml",
+        "terramech run --set simulation.time_step",
+        'terramech run --set rover.axles.5.position="1 m"',
+        "terramech run apollo15-travers",
+        'terramech run --set rover.wheel.grouser_height="2 cm"',
+        stderr=True)
+
+
+# --------------------------------------------------------------------------- cli-wheel.md
+
+
+@generator("wheel-default")
+def wheel_default(ws):
+    return ws.console("terramech wheel")
+
+
+@generator("wheel-json")
+def wheel_json(ws):
+    return ws.console("terramech wheel --json")
+
+
+@generator("wheel-errors")
+def wheel_errors(ws):
+    return ws.console('terramech wheel --load 283.5', "terramech wheel --friction-angle 33",
+                      "terramech wheel --soil lunar-white-papr", "terramech wheel --slip 2",
+                      'terramech wheel --diameter "-1 m"', "terramech wheel --soil dry-sand-lll", stderr=True)
+
+
+@generator("soils")
+def soils(ws):
+    return ws.console("terramech soils")
+
+
+@generator("wheel-zero-drawbar-pull")
+def wheel_zero_drawbar_pull(ws):
+    import numpy as np
+
+    resistance = _lrv_resistance()
+    slips = np.linspace(0.0, 1.0, 100001)
+    pull = resistance.evaluate(283.5, slip=slips).drawbar_pull
+    crossing = slips[np.argmax(pull >= 0.0)]
+    return f"s = {crossing:.2f}"
+
+
+def _lrv_resistance():
+    import terramech as tm
+
+    wheel = tm.WheelParameter(diameter=0.818, width=0.23, rolling_coefficient=0.05, braked_rolling_coefficient=0.2)
+    return tm.WheelResistance(tm.WheelSoilContact(tm.SoilParameter.from_preset("lunar-white-paper"), wheel))
+
+
+# --------------------------------------------------------------------------- simulation.md
+
+SCENARIOS = ("apollo15-traverse", "slope-climb", "soft-soil", "downhill-brakes")
+CLIMB = 'terrain.segments=[{length="100 m", slope="0 deg"}, {length="60 m", slope="8 deg"}]'
+STEPS = ("20 ms", "10 ms", "5 ms")
+START_STEPS = ("20 ms", "10 ms", "5 ms", "2.5 ms")
+
+
+def _what_happens(result) -> str:
+    """The path, the soil and the speed of a scenario, from its resolved config."""
+    c = result.config
+    parts = []
+    for seg in c["terrain"].get("segments", []):
+        length, slope = _si(seg["length"]), _si(seg["slope"])
+        parts.append(f"{length:g} m level" if slope == 0 else f"{length:g} m at {degrees(slope)}")
+    soils = c["terrain"]["soil"]
+    if len(soils) > 1:
+        parts.append(f"a second soil from {_si(soils[1]['start']):g} m")
+    target = c["controller"].get("target_speed")
+    if target:
+        parts.append(f"{_si(target):g} m/s")
+    for stop in c["controller"].get("stops", []):
+        parts.append(f"a {_si(stop['duration']):g} s stop at {_si(stop['position']):g} m")
+    return ", ".join(parts)
+
+
+def _si(text) -> float:
+    return float(str(text).split()[0])
+
+
+@generator("scenario-table", simulation="full")
+def scenario_table(ws):
+    rows = ["| scenario | path, soil, speed | termination | distance [m] | duration [s] | energy [kJ] | "
+            "max sinkage [mm] | regimes (wheel-time) |", "|---|---|---|---|---|---|---|---|"]
+    for name in SCENARIOS:
+        result = ws.result(name)
+        s = result.summary
+        ending = s["termination"] + (f" at {s['stuck_position']:.1f} m" if s["stuck_position"] is not None else "")
+        regimes = ", ".join(f"{k} {100 * v:.0f} %" for k, v in s["regime_fraction"].items() if v >= 0.005)
+        label = f"`{name}`" + (" (default)" if name == "apollo15-traverse" else "")
+        energy = f"{s['energy'] / 1e3:.1f}" + (f" ({s['energy'] / 3.6e6:.3g} kWh)" if name == SCENARIOS[0] else "")
+        rows.append(f"| {label} | {_what_happens(result)} | {ending} | {s['distance']:.1f} | {s['duration']:.1f} | "
+                    f"{energy} | {1e3 * s['max_sinkage']:.1f} | {regimes} |")
+    return "\n".join(rows)
+
+
+@generator("energy-balance", simulation="full")
+def energy_balance(ws):
+    default = ws.result("apollo15-traverse").summary["energy_balance"]["residual_fraction"]
+    downhill = ws.result("downhill-brakes").summary["energy_balance"]["residual_fraction"]
+    return (f"{100 * abs(default):.1g} % of the motor work on the default scenario, {100 * abs(downhill):.1g} % "
+            "on the downhill scenario")
+
+
+@generator("level-slip", simulation="full")
+def level_slip(ws):
+    """Slip of the front wheels in steady level driving at 3 m/s: just before the climb of the default scenario."""
+    import numpy as np
+
+    result = ws.result("apollo15-traverse")
+    before = np.flatnonzero(result["position"] < 350.0)[-1]   # level from 0 to 400 m
+    return f"{result['axle1_left.slip'][before]:.2f}"
+
+
+@generator("soft-soil-stuck", simulation="full")
+def soft_soil_stuck(ws):
+    result = ws.result("soft-soil")
+    start = _si(result.config["terrain"]["soil"][1]["start"])
+    return f"{result.summary['stuck_position'] - start:.1f} m in"
+
+
+def _step_study(ws):
+    return {dt: ws.result("apollo15-traverse", CLIMB, f'simulation.time_step="{dt}"').summary for dt in STEPS}
+
+
+@generator("step-size-table", simulation="full")
+def step_size_table(ws):
+    rows = ["| time step | duration [s] | distance [m] | energy [J] | mean slip | max sinkage [mm] |",
+            "|---|---|---|---|---|---|"]
+    for dt, s in _step_study(ws).items():
+        rows.append(f"| {dt} | {s['duration']:.2f} | {s['distance']:.3f} | {s['energy']:.0f} | {s['mean_slip']:.4f} "
+                    f"| {1e3 * s['max_sinkage']:.2f} |")
+    return "\n".join(rows)
+
+
+@generator("step-size-changes", simulation="full")
+def step_size_changes(ws):
+    study = _step_study(ws)
+    coarse, fine = study[STEPS[0]], study[STEPS[1]]
+    change = max(abs(fine[k] / coarse[k] - 1.0) for k in ("duration", "distance", "energy", "mean_slip"))
+    sinkage = abs(fine["max_sinkage"] / coarse["max_sinkage"] - 1.0)
+    return (f"less than {100 * change:.2g} % and the maximum sinkage (a peak over one step, during the standing "
+            f"start) by {100 * sinkage:.2g} %")
+
+
+@generator("standing-start-order", simulation="short")
+def standing_start_order(ws):
+    x = [ws.result("apollo15-traverse", f'simulation.time_step="{dt}"', 'simulation.time_limit="8 s"',
+                   "simulation.record_every=1")["position"][-1] for dt in START_STEPS]
+    differences = [a - b for a, b in zip(x, x[1:])]
+    ratios = ", ".join(f"{a / b:.2f}" for a, b in zip(differences, differences[1:]))
+    return (f"the position after 8 s changes by {100 * abs(differences[0]) / x[1]:.2g} % from "
+            f"{START_STEPS[0]} to {START_STEPS[1]}, and the successive differences shrink by {ratios} per halving "
+            f"({START_STEPS[0]} to {START_STEPS[-1]})")
+
+
+SENSITIVITY = (
+    ("com_height", "rover.com_height", "m", 0.55),
+    ("wheel inertia", "rover.wheel.inertia", "kg m^2", 0.6),
+    ("motor stall torque", "rover.drive.motor_torque", "N m", 1.9),
+    ("drive efficiency", "rover.drive.efficiency", "", 0.75),
+    ("rolling coefficient", "rover.wheel.rolling_coefficient", "", 0.05),
+)
+
+
+@generator("sensitivity-table", simulation="full")
+def sensitivity_table(ws):
+    """The default scenario with each estimated value at half and 1.5 times its nominal value, as one batch."""
+    from terramech.config import batch_model, load_scenario
+    from terramech.sim import simulate
+
+    def value(key, unit, number):
+        return f'{key}="{number:g} {unit}"' if unit else f"{key}={number:g}"
+
+    cases = [[]]
+    for _, key, unit, nominal in SENSITIVITY:
+        for factor in (0.5, 1.5):
+            scaled = min(nominal * factor, 1.0) if key.endswith("efficiency") else nominal * factor
+            cases.append([value(key, unit, scaled)])
+    configs = [load_scenario("apollo15-traverse", [*case, "simulation.record_every=100"])[0] for case in cases]
+    model, settings = batch_model(configs)
+    summaries = simulate(model, settings).summary
+    base = summaries[0]
+
+    def pair(a, b, key, unit, digits=4):
+        low, high = fmt(a[key], digits), fmt(b[key], digits)
+        return f"{low} {unit}" if low == high else f"{low} / {high} {unit}"
+
+    def change(a, b, key):
+        da, db = (100 * (x[key] / base[key] - 1.0) for x in (a, b))
+        text = [f"{d:+.1f} %".replace("+0.0 %", "0.0 %").replace("-0.0 %", "0.0 %") for d in (da, db)]
+        return text[0] if text[0] == text[1] else f"{text[0]} / {text[1]}".replace("-", "−")
+
+    rows = ["| case | energy per distance | change | duration | change |", "|---|---|---|---|---|",
+            f"| nominal | {fmt(base['energy_per_distance'])} J/m | | {fmt(base['duration'])} s | |"]
+    for k, (label, _, unit, nominal) in enumerate(SENSITIVITY):
+        a, b = summaries[1 + 2 * k], summaries[2 + 2 * k]
+        high = min(nominal * 1.5, 1.0) if label == "drive efficiency" else nominal * 1.5
+        values = f"{nominal * 0.5:g} / {high:g}{' ' + unit.replace('^2', '²') if unit else ''}"
+        rows.append(f"| {label} {values} | {pair(a, b, 'energy_per_distance', 'J/m')} | "
+                    f"{change(a, b, 'energy_per_distance')} | {pair(a, b, 'duration', 's')} | "
+                    f"{change(a, b, 'duration')} |")
+    return "\n".join(rows)
+
+
+def _shown(path: Path) -> str:
+    """``path`` relative to the checkout when it is inside it."""
+    try:
+        return str(path.relative_to(ROOT))
+    except ValueError:
+        return str(path)
+
+
+def _benchmark(name):
+    path = BENCHMARK_RESULTS / name
+    if not path.is_file():
+        raise MissingSource(f"{_shown(path)} not found")
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+@generator("bench-sim", source="benchmarks/results/bench_sim.json")
+def bench_sim(ws):
+    b = _benchmark("bench_sim.json")
+    m = b["machine"]
+    return "\n".join([
+        f"Measured on {m['cpu']}, {m['cores']} cores, Python {m['python']}, numpy {m['numpy']} "
+        "(`python benchmarks/bench_sim.py --json > benchmarks/results/bench_sim.json`):",
+        "",
+        "| figure | measured (median) | goal |",
+        "|---|---|---|",
+        f"| default scenario at 10 ms (recording every 10th step) | **{b['realtime_factor_median']:.0f}× real time** "
+        "| > 300× |",
+        f"| batch of {b['batch_size']} rovers, 10 ms | **{b['batch_rover_seconds_per_second_median']:.0f} "
+        "rover-seconds per wall second** | > 20 000 |",
+        f"| batch of {b['batch_size']} against sequential single runs | **{b['batch_over_single_ratio_median']:.0f}×** "
+        "more rover-seconds per second | |",
+    ])
+
+
+@generator("bench-wheel", source="benchmarks/results/bench_wheel.json")
+def bench_wheel(ws):
+    b = _benchmark("bench_wheel.json")
+    m, v, s = b["machine"], b["vector"], b["scalar"]
+    return "\n".join([
+        f"Latest run (`python benchmarks/bench_wheel.py --json benchmarks/results/bench_wheel.json`) on "
+        f"{m['cpu']}, {m['cpus']} CPUs, Python {m['python']}, numpy {m['numpy']}:",
+        "",
+        "| vectorised speed-up, median of rounds (min–max) | scalar terramech, median µs per call | "
+        "scalar naive, median µs per call |",
+        "|---|---|---|",
+        f"| **{v['ratio_median']:.2f}×** ({v['ratio_min']:.2f}–{v['ratio_max']:.2f}) | "
+        f"**{s['terramech_us_median']:.1f}** | {s['naive_us_median']:.1f} |",
+    ])
+
+
+# --------------------------------------------------------------------------- figures
+
+
+def figures(ws, images=IMAGES) -> list[Path]:
+    """Draw every figure of docs/img/ (Agg): the dashboards and profiles, the slip curves."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from terramech.sim import plots
+
+    images.mkdir(parents=True, exist_ok=True)
+    written = []
+    for scenario, figure, name in (("apollo15-traverse", "dashboard", "run-dashboard.png"),
+                                   ("apollo15-traverse", "profile", "run-profile.png"),
+                                   ("slope-climb", "dashboard", "slope-climb-dashboard.png"),
+                                   ("soft-soil", "profile", "soft-soil-profile.png"),
+                                   ("downhill-brakes", "dashboard", "downhill-brakes-dashboard.png")):
+        data = plots.RunData.from_saved(ws.result(scenario))
+        draw = plots.draw_dashboard if figure == "dashboard" else plots.draw_profile
+        written.append(draw(data, images / name))
+    status, _, err = ws.cli(f"terramech wheel --plot {shlex.quote(str(images / 'wheel-slip-curves.png'))}")
+    if status != 0:
+        raise RuntimeError(err)
+    written.append(images / "wheel-slip-curves.png")
+    return written
+
+
+FIGURES = ("run-dashboard.png", "run-profile.png", "slope-climb-dashboard.png", "soft-soil-profile.png",
+           "downhill-brakes-dashboard.png", "wheel-slip-curves.png")
+
+
+# --------------------------------------------------------------------------- pages
+
+
+def read_pages() -> dict[Path, str]:
+    return {path: path.read_text(encoding="utf-8") for path in sorted(DOCS.glob("*.md"))}
+
+
+def regions(text: str):
+    """``(name, body)`` of every generated region of a page, in order."""
+    return [(m["name"], m["body"]) for m in REGION.finditer(text)]
+
+
+def render(ws: Workspace, name: str) -> str:
+    """The current content of block ``name`` (MissingSource if its data file is missing)."""
+    return ws.memo(("block", name), lambda: GENERATORS[name].function(ws))
+
+
+def fill(body: str, content: str) -> str:
+    """A region's new body: a block keeps its own lines, a value stays inline."""
+    return f"\n{content.strip(chr(10))}\n" if body.startswith("\n") else content
+
+
+def same(old: str, new: str, rtol: float = RTOL) -> bool:
+    """Equal text, and equal numbers to ``rtol`` (see the module docstring)."""
+    if old == new:
+        return True
+    old_text, new_text = NUMBER.split(old), NUMBER.split(new)
+    if old_text != new_text:
+        return False
+    for a, b in zip(NUMBER.findall(old), NUMBER.findall(new)):
+        if a != b and not math.isclose(float(a), float(b), rel_tol=rtol, abs_tol=0.0):
+            return False
+    return True
+
+
+@dataclass
+class Outcome:
+    page: Path
+    name: str
+    status: str                # "current", "stale", "skipped"
+    old: str
+    new: str = ""
+    reason: str = ""
+
+    def diff(self) -> str:
+        return "".join(difflib.unified_diff(self.old.strip("\n").splitlines(True), self.new.strip("\n").splitlines(True),
+                                            f"{self.page.name} [{self.name}] (in the docs)",
+                                            f"{self.page.name} [{self.name}] (from the code now)"))
+
+
+def check_block(ws: Workspace, page: Path, name: str, body: str) -> Outcome:
+    if name not in GENERATORS:
+        raise KeyError(f"{page.name}: no generator named {name!r} (see python docs/generate.py --list)")
+    try:
+        new = fill(body, render(ws, name))
+    except MissingSource as missing:
+        return Outcome(page, name, "skipped", body, reason=str(missing))
+    return Outcome(page, name, "current" if same(body, new) else "stale", body, new)
+
+
+def run(check: bool, only=(), images: bool = True, out=sys.stdout, workspace=None) -> int:
+    with Workspace(workspace, keep=workspace is not None) as ws:
+        return _run(ws, check, only, images, out)
+
+
+def _run(ws: Workspace, check: bool, only, images: bool, out) -> int:
+    stale = 0
+    for page, text in ws.pages.items():
+        outcomes = [check_block(ws, page, name, body) if not only or name in only else None
+                    for name, body in regions(text)]
+        for outcome in filter(None, outcomes):
+            if outcome.status == "skipped":
+                print(f"skipped  {page.name} [{outcome.name}]: {outcome.reason}; block left as it is", file=out)
+            elif outcome.status == "stale":
+                stale += 1
+                print(f"{'stale' if check else 'updated'}    {page.name} [{outcome.name}]", file=out)
+                if check:
+                    print(outcome.diff(), file=out)
+        if not check:
+            pending = iter(outcomes)
+
+            def replace(match):
+                outcome = next(pending)
+                if outcome is None or outcome.status != "stale":
+                    return match[0]
+                return f"<!-- generated: {match['name']} -->{outcome.new}<!-- end generated -->"
+
+            new_text = REGION.sub(replace, text)
+            if new_text != text:
+                page.write_text(new_text, encoding="utf-8")
+    if images and not check and not only:
+        for path in figures(ws):
+            print(f"drew     {_shown(path)}", file=out)
+    if check and stale:
+        print(f"{stale} generated block(s) differ from the code; run python docs/generate.py", file=out)
+        return 1
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="compare only; exit 1 if a block is stale")
+    parser.add_argument("--list", action="store_true", help="list the generators and where they are used")
+    parser.add_argument("--only", action="append", default=[], metavar="NAME", help="only this block (repeatable)")
+    parser.add_argument("--no-images", action="store_true", help="do not redraw docs/img/")
+    parser.add_argument("--workspace", metavar="DIR",
+                        help="keep runs in DIR and reuse them in later invocations (while editing the docs only: "
+                             "runs made before a code change are stale)")
+    args = parser.parse_args(argv)
+    if args.list:
+        used = {}
+        for page, text in read_pages().items():
+            for name, _ in regions(text):
+                used.setdefault(name, []).append(page.name)
+        for name, g in GENERATORS.items():
+            kind = g.source or {"none": "", "short": "short simulations", "full": "full simulations"}[g.simulation]
+            print(f"{name:28s} {', '.join(used.get(name, ['(unused)'])):28s} {kind}")
+        return 0
+    unknown = [name for name in args.only if name not in GENERATORS]
+    if unknown:
+        parser.error(f"no generator named {', '.join(unknown)}; see --list")
+    return run(args.check, args.only, images=not args.no_images, workspace=args.workspace)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
