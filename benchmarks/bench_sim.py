@@ -14,7 +14,7 @@ and read ratios and medians.  What it measures, in the same run:
 3. the baseline for (2): the same rover-seconds as sequential single runs (a batch of
    one, ``--batch-seconds`` each), so the batch's gain is a ratio measured in one run.
 
-Targets from the issue: (1) faster than 300x real time on one core; (2) more than
+Goals: (1) faster than 300x real time on one core; (2) more than
 20 000 rover-seconds per wall second for a batch of 1000.
 """
 

@@ -15,7 +15,7 @@ machine-readable record).  The script
    naive one on Python floats.
 
 The machine this runs on is shared and noisy: only medians and ratios are reported.
-Targets (issue): vectorised at least 2x the naive baseline, never slower; a scalar
+Goals: vectorised at least 2x the naive baseline, never slower; a scalar
 call under 15 microseconds.
 """
 

@@ -414,6 +414,124 @@ def _lrv_resistance():
     return tm.WheelResistance(tm.WheelSoilContact(tm.SoilParameter.from_preset("lunar-white-paper"), wheel))
 
 
+# --------------------------------------------------------------------------- model.md
+
+
+def _solve(function, low, high, iterations=80):
+    """The root of an increasing ``function`` on [low, high], by bisection."""
+    for _ in range(iterations):
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if function(middle) < 0.0 else (low, middle)
+    return 0.5 * (low + high)
+
+
+@generator("known-limits")
+def known_limits(ws):
+    """The LRV on the paper's soil: forces per wheel, level slip and gradeability, with and without bulldozing."""
+    resistance = _lrv_resistance()
+    weight = 700.0 * 1.62                       # N, the whole vehicle
+    load = weight / 4.0                         # N per wheel on level ground
+    f = resistance.evaluate(load, slip=0.2)
+    total = 4 * f.compression + 2 * f.bulldozing + 4 * f.rolling
+
+    def level_slip(bulldozing):
+        need = 4 * f.compression + (2 * f.bulldozing if bulldozing else 0.0) + 4 * f.rolling
+        return _solve(lambda s: 4 * resistance.evaluate(load, slip=s).tractive_force - need, 0.0, 1.0)
+
+    def gradeability(bulldozing):
+        def margin(theta):          # resistances plus gravity minus the most thrust: grows with the slope
+            w = resistance.evaluate(load * math.cos(theta), slip=1.0)
+            resist = 4 * w.compression + (2 * w.bulldozing if bulldozing else 0.0) + 4 * w.rolling
+            return resist + weight * math.sin(theta) - 4 * w.max_tractive_force
+        return math.degrees(_solve(margin, 0.0, math.radians(60.0)))
+
+    with_b, without_b = gradeability(True), gradeability(False)
+    share = resistance.evaluate(load, slip=1.0)
+    return "\n".join([
+        f"* Per wheel: sinkage **{1e3 * f.sinkage:.1f} mm**, **R_c = {f.compression:.1f} N**, and on a leading wheel "
+        f"**R_b = {f.bulldozing:.1f} N**.",
+        f"  R_r = {f.rolling:.1f} N.",
+        "* **Bulldozing is about half the total motion resistance.** On level ground, four wheels",
+        f"  compress (4 × {f.compression:.1f} N), the two leading wheels bulldoze (2 × {f.bulldozing:.1f} N), and all "
+        f"four roll",
+        f"  (4 × {f.rolling:.1f} N): {total:.1f} N in all, of which bulldozing is {2 * f.bulldozing:.1f} N "
+        f"({100 * 2 * f.bulldozing / total:.0f} %).",
+        "* **Level driving needs about a quarter slip.** The four wheels together must supply",
+        f"  4 H(s) = {total:.1f} N, which happens at s = {level_slip(True):.2f}. Without bulldozing it happens at "
+        f"s = {level_slip(False):.2f}.",
+        "* **Gradeability.** The steepest slope on which 4 H(s = 1) at the slope's normal load",
+        f"  W cos θ still covers the resistances plus m g sin θ is about **{with_b:.0f}°** ({with_b:.1f}°) with",
+        f"  bulldozing on the leading wheels. Without bulldozing it is about **{without_b:.0f}°** ({without_b:.1f}°). "
+        "Apollo",
+        "  16 drove 20° slopes \"without difficulty\", so with bulldozing the paper's model is too",
+        "  pessimistic, and it comes much closer without it.",
+        f"* At s = 1 a wheel reaches only {100 * share.max_tractive_force / share.ideal_tractive_force:.0f} % of the "
+        "ideal thrust of eq. (25) (decision [D6](decisions.md#d6)), and",
+        "  eq. (8) is exact only for n = 0 and 1 (decision [D8](decisions.md#d8)).",
+    ])
+
+
+# One value of the LRV wheel on the paper's soil at W = 283.5 N and s = 0.2, inline in model.md.
+LRV_VALUES = {
+    "lrv-compression": lambda f, r: f"R_c = {f.compression:.2f} N",
+    "lrv-safe-load": lambda f, r: f"W_s = {f.safe_load:.1f} N",
+    "lrv-contact-length-short": lambda f, r: f"l = {f.contact_length:.3f} m",
+    "lrv-rolling": lambda f, r: (f"R_r = {f.rolling:.2f} N\nat 283.5 N, and c_f = 0.2 gives "
+                                 f"{r.evaluate(283.5, slip=0.2, braked=True).rolling:.1f} N"),
+    "lrv-bulldozing": lambda f, r: f"R_b = {f.bulldozing:.2f} N",
+    "lrv-contact-angle": lambda f, r: f"α = {f.contact_angle:.4f} rad ({math.degrees(f.contact_angle):.1f}°)",
+    "lrv-rupture-length": lambda f, r: f"{1e3 * f.rupture_length:.2f} mm",
+    "lrv-tractive-force": lambda f, r: f"H = {f.tractive_force:.2f} N",
+    "lrv-braking-tractive-force": lambda f, r: f"{r.evaluate(283.5, slip=-0.2).tractive_force:.2f} N".replace("-", "−"),
+    "lrv-contact-length": lambda f, r: f"{f.contact_length:.4f} m",
+    "lrv-max-tractive-force": lambda f, r: (f"H(s = 1) = {f.max_tractive_force:.1f} N is "
+                                            f"{100 * f.max_tractive_force / f.ideal_tractive_force:.0f} %\nof the "
+                                            f"ideal {f.ideal_tractive_force:.1f} N"),
+}
+
+
+def _lrv_value(name):
+    def value(ws):
+        resistance = _lrv_resistance()
+        return LRV_VALUES[name](resistance.evaluate(283.5, slip=0.2), resistance)
+    return value
+
+
+for _name in LRV_VALUES:
+    generator(_name)(_lrv_value(_name))
+
+
+FOUR_CLASSES = """import terramech as tm
+
+soil = tm.SoilParameter.from_preset("lunar-white-paper")            # Table 1, phi = 33 deg
+wheel = tm.WheelParameter(diameter=0.818, width=0.23,                 # Apollo LRV wheel
+                          rolling_coefficient=0.05, braked_rolling_coefficient=0.2)
+contact = tm.WheelSoilContact(soil, wheel)
+resistance = tm.WheelResistance(contact)
+forces = resistance.evaluate(283.5, slip=0.2)   # 700 kg x 1.62 m/s^2 / 4 wheels
+"""
+
+
+@generator("four-classes-example")
+def four_classes_example(ws):
+    namespace = {}
+    exec(FOUR_CLASSES, namespace)
+    f = namespace["forces"]
+    return (f"```python\n{FOUR_CLASSES}forces.sinkage, forces.compression, forces.bulldozing   # "
+            f"{f.sinkage:.5f} m, {f.compression:.2f} N, {f.bulldozing:.2f} N\n```")
+
+
+@generator("lrv-grousers")
+def lrv_grousers(ws):
+    import terramech as tm
+
+    wheel = tm.WheelParameter(diameter=0.818, width=0.23, rolling_coefficient=0.05, braked_rolling_coefficient=0.2,
+                              grouser_count=18, grouser_height=0.02)
+    resistance = tm.WheelResistance(tm.WheelSoilContact(tm.SoilParameter.from_preset("lunar-white-paper"), wheel))
+    f = resistance.evaluate(283.5, slip=0.2)
+    return f"N_g = {f.grousers_in_contact:.3f} and an\n  ideal thrust of {f.ideal_tractive_force:.1f} N"
+
+
 # --------------------------------------------------------------------------- simulation.md
 
 SCENARIOS = ("apollo15-traverse", "slope-climb", "soft-soil", "downhill-brakes")

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 
 import matplotlib
 import numpy as np
@@ -118,6 +119,9 @@ def test_wheels_that_differ_get_a_line_each_told_apart_by_style():
     assert [(label, style) for label, _, style, _ in groups] == [
         ("axle 2 (rear) left", "-"), ("axle 2 (rear) right", "--"), ("axle 1 (front), left = right", "-")]
     assert groups[0][1] == groups[1][1] != groups[2][1]        # colour: the axle; style: the side
+    same = np.array([[0.1, 0.1, 0.1, 0.1], [0.2, 0.2, 0.2, 0.2]])   # a braked rover: every wheel alike
+    assert [g[0] for g in plots._wheel_groups(["axle2_left", "axle2_right", "axle1_left", "axle1_right"], same)] == \
+        ["all wheels"]
 
 
 def test_torque_panel_draws_the_motor_limit_of_the_torque_speed_line(dashboard, stop_run):
@@ -294,3 +298,13 @@ def test_the_run_command_draws_with_the_config_beside_the_figure(stop_run, tmp_p
     plots.plot_dashboard(outcome["result"], 0, tmp_path / "dashboard.png")
     assert_allclose(seen["data"].stall_torque, [152.0] * 4, rtol=1e-12)    # 1.9 N m * 80
     assert seen["data"].stops == [(10.0, 3.0)]
+
+
+def test_terramech_plot_without_matplotlib_says_how_to_install_it(stop_run, tmp_path, capsys, monkeypatch):
+    saved, _ = stop_run
+    for name in ("matplotlib", "matplotlib.figure", "matplotlib.backends.backend_agg"):
+        monkeypatch.setitem(sys.modules, name, None)
+    assert main(["plot", str(saved.path), "--out", str(tmp_path / "f")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and 'pip install "terramech[plot]"' in err
+    assert not (tmp_path / "f").exists()

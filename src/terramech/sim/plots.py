@@ -195,6 +195,8 @@ def _wheel_groups(wheels, values):
     ``values`` is (T, W), wheels named ``axle1_left``-style; identical series (left =
     right on a straight path) share one line so that no line hides another.
     """
+    if all(np.array_equal(values[:, w], values[:, 0]) for w in range(1, len(wheels))):
+        return [("all wheels" if len(wheels) > 1 else wheels[0], AXLE_COLOURS[0], "-", values[:, 0])]
     axles = {}
     for w, name in enumerate(wheels):
         axles.setdefault(name.split("_", 1)[0], []).append(w)
@@ -346,7 +348,8 @@ def dashboard_figure(data: RunData):
     braked = bool(np.any(brakes > 0.0))
     if braked:
         for label, colour, style, series in _wheel_groups(data.wheels, data.wheel["brake_torque"]):
-            ax.plot(t, -series, style, color=colour, lw=1.0, alpha=0.8, label=f"{label}: brake (drawn negative)")
+            ax.plot(t, -series, color=colour, lw=1.1, alpha=0.85, dashes=(6, 2, 1, 2) if style == "-" else (6, 2),
+                    label=f"{label}: brake (drawn negative)")
             drawn.append(-series)
     limits, off_scale = _robust_limits(t, drawn, START_TRANSIENT)
     ax.set_ylim(*limits)
@@ -518,6 +521,7 @@ def plot_saved(result, out_dir=None) -> list[Path]:
     ``result`` is a :class:`~terramech.sim.results.RunResult` (``load_result(DIR)``) or a
     results directory; ``out_dir`` defaults to the result's own directory.
     """
+    _matplotlib()                      # an ImportError naming the extra before anything is written
     data = RunData.from_saved(result)
     if out_dir is None:
         out_dir = result.path if hasattr(result, "path") else Path(result)
