@@ -1,9 +1,10 @@
-"""Regenerate every number, output block and figure of docs/ from the code.
+"""Regenerate every number, output block and figure of docs/ (and the README's example) from the code.
 
     python docs/generate.py              rewrite the generated blocks and the figures in docs/img/
     python docs/generate.py --check      compare only: print a diff per stale block, exit 1 if any
     python docs/generate.py --list       the generators, where they are used, which run full simulations
     python docs/generate.py --only NAME  (repeatable) regenerate or check these blocks only
+    python docs/generate.py --workspace DIR   keep the runs in DIR for the next invocation (while editing)
 
 A page marks a generated region with two HTML comments, which Markdown does not show:
 
@@ -521,6 +522,25 @@ def four_classes_example(ws):
             f"{f.sinkage:.5f} m, {f.compression:.2f} N, {f.bulldozing:.2f} N\n```")
 
 
+README_EXAMPLE = """import terramech as tm
+
+soil = tm.SoilParameter.from_preset("lunar-white-paper")      # Table 1, phi = 33 deg
+wheel = tm.WheelParameter(diameter=0.818, width=0.23, rolling_coefficient=0.05,
+                          braked_rolling_coefficient=0.2)
+resistance = tm.WheelResistance(tm.WheelSoilContact(soil, wheel))
+forces = resistance.evaluate(283.5, slip=0.2)       # SI: newtons, metres, radians
+"""
+
+
+@generator("readme-example")
+def readme_example(ws):
+    namespace = {}
+    exec(README_EXAMPLE, namespace)
+    f = namespace["forces"]
+    return (f"```python\n{README_EXAMPLE}forces.sinkage, forces.compression, forces.bulldozing, forces.drawbar_pull\n"
+            f"# {f.sinkage:.5f} m, {f.compression:.2f} N, {f.bulldozing:.2f} N, {f.drawbar_pull:.2f} N\n```")
+
+
 @generator("lrv-grousers")
 def lrv_grousers(ws):
     import terramech as tm
@@ -772,7 +792,8 @@ FIGURES = ("run-dashboard.png", "run-profile.png", "slope-climb-dashboard.png", 
 
 
 def read_pages() -> dict[Path, str]:
-    return {path: path.read_text(encoding="utf-8") for path in sorted(DOCS.glob("*.md"))}
+    """The pages with generated regions: docs/*.md and the README."""
+    return {path: path.read_text(encoding="utf-8") for path in [*sorted(DOCS.glob("*.md")), ROOT / "README.md"]}
 
 
 def regions(text: str):

@@ -308,3 +308,15 @@ def test_terramech_plot_without_matplotlib_says_how_to_install_it(stop_run, tmp_
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and 'pip install "terramech[plot]"' in err
     assert not (tmp_path / "f").exists()
+
+
+def test_a_result_with_numerical_settings_of_another_version_still_draws(stop_run, tmp_path):
+    import shutil
+
+    saved, _ = stop_run
+    copy = tmp_path / "other-version"
+    shutil.copytree(saved.path, copy)
+    config = (copy / "config.toml").read_text(encoding="utf-8")
+    (copy / "config.toml").write_text(config.replace("[simulation]\n", "[simulation]\nsome_future_key = 3\n"),
+                                      encoding="utf-8")
+    assert [p.name for p in terramech.plot_result(copy)] == ["dashboard.png", "profile.png"]

@@ -150,7 +150,9 @@ def _scenario(config):
         return config
     if isinstance(config, (str, bytes)):
         config = tomllib.loads(config if isinstance(config, str) else config.decode("utf-8"))
-    return validate(config, "config.toml")
+    # The figures need the rover, the terrain and the controller, not the numerical settings:
+    # leaving [simulation] out keeps results of other terramech versions drawable.
+    return validate({key: value for key, value in config.items() if key != "simulation"}, "config.toml")
 
 
 def _terrain(scenario) -> Terrain:
