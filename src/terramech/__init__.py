@@ -12,6 +12,7 @@ from .gradeability import GradeabilityResult, gradeability
 from .resistance import WheelForces, WheelResistance
 from .rig import RigResult, rig
 from .run import run_batch, run_scenario
+from .plotting import plot_result
 from .sim.results import RunResult, load_result
 from .soil import SoilParameter, soil_presets
 from .wheel import WheelParameter
@@ -36,6 +37,7 @@ __all__ = [
     "gradeability",
     "sim",
     "load_result",
+    "plot_result",
     "rig",
     "run_batch",
     "run_scenario",

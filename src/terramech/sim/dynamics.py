@@ -1,29 +1,34 @@
-"""The batch stepping core: many rovers advance together, one implicit step at a time.
+"""The numpy reference step: many rovers advance together, one implicit step at a time.
 
-State per rover b: horizontal position x[b], speed along the ground V[b], PI
-integrator I[b]; per wheel w: angular speed omega[b, w].  A single run is a batch
-of one.
+This is the test oracle of the compiled kernel (:mod:`terramech.sim.kernel`), which
+runs every simulation: the same scheme, written with the vectorised formulas of
+:mod:`terramech.formulas`.  State per rover b: horizontal position x[b], speed along
+the ground V[b], PI integrator I[b]; per wheel w: angular speed omega[b, w].
 
 Integration scheme
 ------------------
 Backward (implicit) Euler on the chassis speed and every wheel's angular speed,
 
-    m (V+ - V) / dt       = sum_w H_w(V+, omega_w+) - R Sgn(V+) - m g sin(theta)
+    m (V+ - V) / dt       = sum_w H_w(V+, omega_w+) - R(V+) - m g sin(theta)
     I_w (omega_w+ - omega_w) / dt = T_w - r H_w(V+, omega_w+) - T_b,w Sgn(omega_w+)
 
-solved by a few semi-smooth Newton iterations.  H is the paper's tractive force at
-the slip of (V+, omega+); R the wheel's total motion resistance and T_b its brake
-torque enter as Coulomb (set-valued) terms, so a resistance never pushes a rover at
-rest and a brake holds a wheel exactly still: the linearised system is solved in
-closed form with a projection for each (an "arrow" system, every wheel coupled to
-the chassis only).  Backward Euler is unconditionally stable on this monotone
-system, so the stiff thrust–slip curve near zero slip neither blows up nor chatters
-at steps up to 20 ms.  Newton's Jacobian needs only the slope of eq. (23)'s
-bracket, which is evaluated here (machinery, not physics: a wrong slope would only
-slow convergence, the residual is the library's force).
+solved by semi-smooth Newton until no speed (V, or a rim's omega r) moves by more
+than ``newton_tolerance`` between iterations, at most ``newton_max_iterations`` times
+(a step that hits the cap is counted).  H is the paper's tractive force at the slip
+of (V+, omega+); the motion resistance R and the brake torque T_b enter as Coulomb
+(set-valued) terms, so a resistance never pushes a rover at rest and a brake holds a
+wheel exactly still.  R has a value for each direction, since the leading axle
+bulldozes (decision D13): the front one if the step moves the rover forward, the rear
+one if backward; at rest, the direction it is pushed.  The linearised system is
+solved in closed form with a projection for each Coulomb term (an "arrow" system,
+every wheel coupled to the chassis only).  Backward Euler is unconditionally stable
+on this monotone system, so the stiff thrust–slip curve near zero slip neither blows
+up nor chatters.  Newton's Jacobian needs only the slope of eq. (23)'s bracket,
+which is evaluated here (machinery, not physics: a wrong slope would only slow
+convergence, the residual is the library's force).
 
 Below ``slip_speed_floor`` the slip denominator max(|omega r|, |V|) is held at the
-floor, which makes the slip well defined at rest (ERRATA #3 gives 0/0 there) and
+floor, which makes the slip well defined at rest (decision D3 gives 0/0 there) and
 keeps the Jacobian finite; above it slip is exactly :func:`terramech.slip_ratio`.
 """
 
