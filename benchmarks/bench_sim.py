@@ -216,8 +216,9 @@ def main(argv=None) -> int:
     print(f"default scenario ({s['simulated_s']:.0f} s simulated): {s['realtime_per_cpu_s_median']:.0f}x real time "
           f"per CPU-second, {s['realtime_per_wall_s_median']:.0f}x per wall second (medians; target >= 5000x)")
     o = figures["one_rover_kernel_vs_numpy"]
-    print(f"one rover, kernel / numpy: {o['kernel_over_numpy_median']:.0f}x (median; min {o['kernel_over_numpy_min']:.0f}x;"
-          f" numpy {o['numpy_realtime_per_cpu_s_median']:.1f}x real time; target >= 100x)")
+    print(f"one rover, kernel / numpy: {o['kernel_over_numpy_median']:.0f}x (median; "
+          f"min {o['kernel_over_numpy_min']:.0f}x; numpy {o['numpy_realtime_per_cpu_s_median']:.1f}x real time; "
+          "target >= 100x)")
     b = figures["batch"]
     for key in sorted(k for k in b if k.startswith("threads_") and k.endswith("cpu_s_median")):
         n = key.split("_")[1]

@@ -658,53 +658,167 @@ def standing_start_order(ws):
             f"({START_STEPS[0]} to {START_STEPS[-1]})")
 
 
-SENSITIVITY = (
-    ("com_height", "rover.com_height", "m", 0.55),
-    ("wheel inertia", "rover.wheel.inertia", "kg m^2", 0.6),
-    ("motor stall torque", "rover.drive.motor_torque", "N m", 1.9),
-    ("drive efficiency", "rover.drive.efficiency", "", 0.75),
-    ("rolling coefficient", "rover.wheel.rolling_coefficient", "", 0.05),
-)
+def _sensitivity_cases():
+    """The cases of examples/sensitivity.py (one list, shown on the page and run by the example)."""
+    import runpy
+
+    return list(runpy.run_path(str(ROOT / "examples" / "sensitivity.py"))["cases"]())
 
 
 @generator("sensitivity-table", simulation="full")
 def sensitivity_table(ws):
     """The default scenario with each estimated value at half and 1.5 times its nominal value, as one batch."""
-    from terramech.config import batch_model, load_scenario
-    from terramech.sim import simulate
+    import terramech as tm
 
-    def value(key, unit, number):
-        return f'{key}="{number:g} {unit}"' if unit else f"{key}={number:g}"
-
-    cases = [[]]
-    for _, key, unit, nominal in SENSITIVITY:
-        for factor in (0.5, 1.5):
-            scaled = min(nominal * factor, 1.0) if key.endswith("efficiency") else nominal * factor
-            cases.append([value(key, unit, scaled)])
-    configs = [load_scenario("apollo15-traverse", [*case, "simulation.record_every=100"])[0] for case in cases]
-    model, settings = batch_model(configs)
-    summaries = simulate(model, settings).summary
+    cases = ws.memo("sensitivity", _sensitivity_cases)
+    summaries = ws.memo("sensitivity-runs", lambda: [r["summary"] for r in tm.run_batch(
+        [("apollo15-traverse", overrides) for _, overrides in cases])])
     base = summaries[0]
 
-    def pair(a, b, key, unit, digits=4):
-        low, high = fmt(a[key], digits), fmt(b[key], digits)
-        return f"{low} {unit}" if low == high else f"{low} / {high} {unit}"
+    def change(s, key):
+        d = 100 * (s[key] / base[key] - 1.0)
+        return f"{d:+.1f} %".replace("+0.0 %", "0.0 %").replace("-0.0 %", "0.0 %").replace("-", "−")
 
-    def change(a, b, key):
-        da, db = (100 * (x[key] / base[key] - 1.0) for x in (a, b))
-        text = [f"{d:+.1f} %".replace("+0.0 %", "0.0 %").replace("-0.0 %", "0.0 %") for d in (da, db)]
-        return text[0] if text[0] == text[1] else f"{text[0]} / {text[1]}".replace("-", "−")
-
-    rows = ["| case | energy per distance | change | duration | change |", "|---|---|---|---|---|",
-            f"| nominal | {fmt(base['energy_per_distance'])} J/m | | {fmt(base['duration'])} s | |"]
-    for k, (label, _, unit, nominal) in enumerate(SENSITIVITY):
-        a, b = summaries[1 + 2 * k], summaries[2 + 2 * k]
-        high = min(nominal * 1.5, 1.0) if label == "drive efficiency" else nominal * 1.5
-        values = f"{nominal * 0.5:g} / {high:g}{' ' + unit.replace('^2', '²') if unit else ''}"
-        rows.append(f"| {label} {values} | {pair(a, b, 'energy_per_distance', 'J/m')} | "
-                    f"{change(a, b, 'energy_per_distance')} | {pair(a, b, 'duration', 's')} | "
-                    f"{change(a, b, 'duration')} |")
+    rows = ["| case | energy per distance | change | duration | change | mean slip |", "|---|---|---|---|---|---|"]
+    for (label, _), s in zip(cases, summaries):
+        rows.append(f"| {label} | {fmt(s['energy_per_distance'])} J/m | {change(s, 'energy_per_distance')} | "
+                    f"{fmt(s['duration'])} s | {change(s, 'duration')} | {s['mean_slip']:.3f} |")
     return "\n".join(rows)
+
+
+# --------------------------------------------------------------------------- the simulation core
+
+CORE_STEPS = ("20 ms", "10 ms", "5 ms", "2 ms")
+CORE_CAPS = (1, 2, 4, 8, 30, 60)
+
+
+def _core_summary(ws, *overrides):
+    import terramech as tm
+
+    return ws.memo(("core",) + overrides, lambda: tm.run_scenario("apollo15-traverse", list(overrides))["summary"])
+
+
+@generator("core-step-study", simulation="full")
+def core_step_study(ws):
+    rows = ["| time step | distance [m] | energy [kJ] | mean slip | max sinkage [mm] | Newton iterations a step "
+            "(mean) | steps at the cap |", "|---|---|---|---|---|---|---|"]
+    for dt in CORE_STEPS:
+        s = _core_summary(ws, f'simulation.time_step="{dt}"')
+        rows.append(f"| {dt} | {s['distance']:.3f} | {s['energy'] / 1e3:.2f} | {s['mean_slip']:.5f} | "
+                    f"{1e3 * s['max_sinkage']:.4f} | {s['newton_mean_iterations']:.2f} | {s['newton_capped_steps']} |")
+    return "\n".join(rows)
+
+
+@generator("core-step-changes", simulation="full")
+def core_step_changes(ws):
+    reference = _core_summary(ws, 'simulation.time_step="5 ms"')
+    worst = max(abs(_core_summary(ws, f'simulation.time_step="{dt}"')[key] / reference[key] - 1.0)
+                for dt in ("20 ms", "10 ms") for key in ("max_sinkage", "distance", "energy", "mean_slip"))
+    return f"{100 * worst:.2g} %"
+
+
+@generator("core-cap-study", simulation="full")
+def core_cap_study(ws):
+    rows = ["| iteration cap | max sinkage [mm] | energy [kJ] | mean slip | steps at the cap |",
+            "|---|---|---|---|---|"]
+    for cap in CORE_CAPS:
+        s = _core_summary(ws, f"simulation.newton_max_iterations={cap}")
+        rows.append(f"| {cap} | {1e3 * s['max_sinkage']:.4f} | {s['energy'] / 1e3:.3f} | {s['mean_slip']:.6f} | "
+                    f"{s['newton_capped_steps']} |")
+    return "\n".join(rows)
+
+
+CRUISE = ('terrain.segments=[{length="300 m", slope="0 deg"}]', 'simulation.time_limit="200 s"')
+
+
+@generator("core-cruise", simulation="short")
+def core_cruise(ws):
+    rows = ["| target | final speed [km/h] | mean slip | roll | slip | motor-limited |", "|---|---|---|---|---|---|"]
+    for target in ("10 km/h", "13 km/h"):
+        s = _core_summary(ws, *CRUISE, f'controller.target_speed="{target}"')
+        r = s["regime_fraction"]
+        rows.append(f"| {target} | {3.6 * s['final_speed']:.2f} | {s['mean_slip']:.3f} | {100 * r['roll']:.1f} % | "
+                    f"{100 * r['slip']:.1f} % | {100 * s['motor_limited_fraction']:.1f} % |")
+    return "\n".join(rows)
+
+
+@generator("core-descent", simulation="full")
+def core_descent(ws):
+    import numpy as np
+
+    ts = ws.result("downhill-brakes", "simulation.record_every=1")
+    x = ts["position"]
+    steady = (x > 45.0) & (x < 145.0)
+    worst = 0.0
+    switches = 0
+    for name in ts.timeseries:
+        if name.endswith(".normal_load"):
+            load = ts[name][steady]
+            worst = max(worst, float(np.max(np.abs(np.diff(load)) / load[1:])))
+        if name.endswith(".brake_torque") or name.endswith(".motor_torque"):
+            on = ts[name][steady] > 0.0
+            switches += int(np.count_nonzero(on[1:] != on[:-1]))
+    return (f"the largest step-to-step change of a wheel's normal load is {100 * worst:.2g} % and brake and motor "
+            f"switch on or off {switches} times")
+
+
+def _bench_sim():
+    return _benchmark("bench_sim.json")
+
+
+@generator("bench-sim", source="benchmarks/results/bench_sim.json")
+def bench_sim(ws):
+    b = _bench_sim()
+    m, c, s, o = b["machine"], b["compile"], b["single_run"], b["one_rover_kernel_vs_numpy"]
+    batch, r = b["batch"], b["batch_kernel_vs_numpy"]
+    threads = m["threads"]
+    lines = [
+        f"Measured on {m['date'] if 'date' in m else b['date']} on {m['cpu']}, {m['cores']} cores (1-minute load "
+        f"average {m['load_average_1min_at_start']:.1f} at the start), Python {m['python']}, numpy {m['numpy']}, "
+        f"numba {m['numba']} (`python benchmarks/bench_sim.py --json benchmarks/results/bench_sim.json`):",
+        "",
+        "| figure | measured | goal |",
+        "|---|---|---|",
+        f"| first run in a fresh interpreter, kernel compiled (cold cache) | {c['cold_first_run_wall_s']:.1f} s wall "
+        "| faster than 20 s |",
+        f"| first run in a fresh interpreter, kernel from the cache | {c['cached_first_run_wall_s']:.2f} s wall "
+        f"(import alone {c['import_wall_s']:.2f} s) | |",
+        f"| default scenario ({s['simulated_s']:.0f} s simulated), median | **{s['realtime_per_cpu_s_median']:.0f}× "
+        f"real time per CPU-second** ({s['realtime_per_wall_s_median']:.0f}× per wall second) | ≥ 5 000× |",
+        f"| one rover, kernel / numpy reference ({o['simulated_s']:.0f} s simulated), median (min) | "
+        f"**{o['kernel_over_numpy_median']:.0f}×** ({o['kernel_over_numpy_min']:.0f}×) | ≥ 100× |",
+        f"| batch of {batch['rovers']} different rovers × {batch['simulated_s_each']:.0f} s, `run_batch` end to end, "
+        f"1 thread | {batch['threads_1_rover_s_per_cpu_s_median']:.0f} rover-s per CPU-second "
+        f"({batch['threads_1_rover_s_per_wall_s_median']:.0f} per wall second) | ≥ 10 000 |",
+    ]
+    if threads > 1:
+        lines.append(
+            f"| the same, {threads} threads | **{batch[f'threads_{threads}_rover_s_per_cpu_s_median']:.0f} rover-s per "
+            f"CPU-second** ({batch[f'threads_{threads}_rover_s_per_wall_s_median']:.0f} per wall second; wall time "
+            f"{batch['wall_speedup_all_threads_over_one_median']:.2f}× shorter than 1 thread) | ≥ 10 000; wall time "
+            "falls with threads |")
+    lines.append(
+        f"| batch of {r['rovers']}, kernel / numpy reference ({r['simulated_s_each']:g} s each), median (min) | "
+        f"**{r['kernel_over_numpy_median']:.1f}×** ({r['kernel_over_numpy_min']:.1f}×) | ≥ 2× |")
+    lines.append("")
+    lines.append(f"Reading and validating the {batch['rovers']} configs took {batch['config_setup_cpu_s']:.1f} "
+                 "CPU-seconds of the batch figure.")
+    return "\n".join(lines)
+
+
+def _plugins():
+    """The generators of ``docs/generators_*.py``: each module's ``GENERATORS`` (name -> function()) and ``IMAGES``."""
+    import importlib.util
+
+    images = []
+    for path in sorted(DOCS.glob("generators_*.py")):
+        spec = importlib.util.spec_from_file_location(f"terramech_docs_{path.stem}", path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        for name, function in module.GENERATORS.items():
+            generator(name, simulation="short")(lambda ws, function=function: function())
+        images.extend(getattr(module, "IMAGES", ()))
+    return images
 
 
 def _shown(path: Path) -> str:
@@ -720,25 +834,6 @@ def _benchmark(name):
     if not path.is_file():
         raise MissingSource(f"{_shown(path)} not found")
     return json.loads(path.read_text(encoding="utf-8"))
-
-
-@generator("bench-sim", source="benchmarks/results/bench_sim.json")
-def bench_sim(ws):
-    b = _benchmark("bench_sim.json")
-    m = b["machine"]
-    return "\n".join([
-        f"Measured on {m['cpu']}, {m['cores']} cores, Python {m['python']}, numpy {m['numpy']} "
-        "(`python benchmarks/bench_sim.py --json > benchmarks/results/bench_sim.json`):",
-        "",
-        "| figure | measured (median) | goal |",
-        "|---|---|---|",
-        f"| default scenario at 10 ms (recording every 10th step) | **{b['realtime_factor_median']:.0f}× real time** "
-        "| > 300× |",
-        f"| batch of {b['batch_size']} rovers, 10 ms | **{b['batch_rover_seconds_per_second_median']:.0f} "
-        "rover-seconds per wall second** | > 20 000 |",
-        f"| batch of {b['batch_size']} against sequential single runs | **{b['batch_over_single_ratio_median']:.0f}×** "
-        "more rover-seconds per second | |",
-    ])
 
 
 @generator("bench-wheel", source="benchmarks/results/bench_wheel.json")
@@ -781,11 +876,14 @@ def figures(ws, images=IMAGES) -> list[Path]:
     if status != 0:
         raise RuntimeError(err)
     written.append(images / "wheel-slip-curves.png")
+    for draw in PLUGIN_IMAGES:
+        written.append(draw())
     return written
 
 
 FIGURES = ("run-dashboard.png", "run-profile.png", "slope-climb-dashboard.png", "soft-soil-profile.png",
-           "downhill-brakes-dashboard.png", "wheel-slip-curves.png")
+           "downhill-brakes-dashboard.png", "wheel-slip-curves.png",
+           "rig-lrv.png", "gradeability-weak-motor.png")    # the last two drawn by docs/generators_rig.py
 
 
 # --------------------------------------------------------------------------- pages
@@ -834,8 +932,8 @@ class Outcome:
     reason: str = ""
 
     def diff(self) -> str:
-        return "".join(difflib.unified_diff(self.old.strip("\n").splitlines(True), self.new.strip("\n").splitlines(True),
-                                            f"{self.page.name} [{self.name}] (in the docs)",
+        old, new = self.old.strip("\n").splitlines(True), self.new.strip("\n").splitlines(True)
+        return "".join(difflib.unified_diff(old, new, f"{self.page.name} [{self.name}] (in the docs)",
                                             f"{self.page.name} [{self.name}] (from the code now)"))
 
 
@@ -871,7 +969,7 @@ def _run(ws: Workspace, check: bool, only, images: bool, out) -> int:
             pending = iter(outcomes)
 
             def replace(match):
-                outcome = next(pending)
+                outcome = next(pending)  # noqa: B023 - called by re.sub at once, inside the loop
                 if outcome is None or outcome.status != "stale":
                     return match[0]
                 return f"<!-- generated: {match['name']} -->{outcome.new}<!-- end generated -->"
@@ -887,6 +985,9 @@ def _run(ws: Workspace, check: bool, only, images: bool, out) -> int:
         return 1
     return 0
 
+
+
+PLUGIN_IMAGES = _plugins()
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])

@@ -148,10 +148,15 @@ def test_json_output_blocks_are_valid_json():
         text = body.strip("\n").removeprefix("```console\n").removesuffix("```")
         parts = re.split(r"^(\$ .*)$", text, flags=re.M)
         for command, output in zip(parts[1::2], parts[2::2]):
-            if "--json" in command:
+            output = output.split("```")[0]              # the console block ends at its fence
+            if "--json" in command and output.strip():   # an empty one shows its output in a json fence
                 json.loads(output)
                 found += 1
-    assert found == 3          # terramech run ... --json, terramech scenarios --json, terramech wheel --json
+        for fenced in re.findall(r"```json\n(.*?)```", body, flags=re.S):
+            json.loads(fenced)
+            found += 1
+    # terramech run ... --json, terramech scenarios --json, terramech wheel --json, one curve of terramech rig --json
+    assert found == 4
 
 
 def test_the_pages_toml_examples_are_valid_scenarios(tmp_path):
@@ -183,7 +188,9 @@ def test_user_docs_use_no_internal_wording():
 def test_the_decisions_page_numbers_every_decision_and_the_docs_cite_only_those():
     text = (DOCS / "decisions.md").read_text(encoding="utf-8")
     anchors = re.findall(r'<a id="d(\d+)"></a>\n## D(\d+)\. ', text)
-    assert [int(a) for a, b in anchors] == [int(b) for a, b in anchors] == list(range(1, 18))
+    count = len(anchors)
+    assert [int(a) for a, b in anchors] == [int(b) for a, b in anchors] == list(range(1, count + 1))
+    assert count >= 19      # the paper's ambiguities, then the simulation's (partial braking, regimes)
     for page, page_text in PAGES.items():
         for number in re.findall(r"decisions\.md#d(\d+)", page_text):
-            assert 1 <= int(number) <= 17, (page.name, number)
+            assert 1 <= int(number) <= count, (page.name, number)

@@ -9,10 +9,10 @@ from .contact import ContactState, WheelSoilContact
 from .errors import ConfigError, ParameterError, SimulationError, TerramechError
 from .formulas import slip_ratio
 from .gradeability import GradeabilityResult, gradeability
+from .plotting import plot_result
 from .resistance import WheelForces, WheelResistance
 from .rig import RigResult, rig
 from .run import run_batch, run_scenario
-from .plotting import plot_result
 from .sim.results import RunResult, load_result
 from .soil import SoilParameter, soil_presets
 from .wheel import WheelParameter
