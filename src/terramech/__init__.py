@@ -9,6 +9,7 @@ from .contact import ContactState, WheelSoilContact
 from .errors import ConfigError, ParameterError, SimulationError, TerramechError
 from .formulas import slip_ratio
 from .gradeability import GradeabilityResult, gradeability
+from .plotting import plot_result
 from .resistance import WheelForces, WheelResistance
 from .rig import RigResult, rig
 from .run import run_batch, run_scenario
@@ -36,6 +37,7 @@ __all__ = [
     "gradeability",
     "sim",
     "load_result",
+    "plot_result",
     "rig",
     "run_batch",
     "run_scenario",
