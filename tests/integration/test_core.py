@@ -224,3 +224,11 @@ def test_a_rover_starting_on_a_slope_stands_on_it():
                                     "simulation.record_every=1"])["result"]
     first = result.timeseries["normal_load"][0, 0]
     assert first.sum() == pytest.approx(697 * 1.62 * np.cos(np.radians(10.0)), rel=1e-12)   # rounding
+
+
+def test_a_step_count_beyond_any_run_is_refused_not_overflowed():
+    from terramech.sim.batch import step_count
+
+    assert step_count(10.0, 0.01) == 1000            # 10 s / 10 ms, not 1001 from the quotient's rounding
+    with pytest.raises(tm.ParameterError, match="time_step"):
+        step_count(1e308, 1e-300)                     # inf steps: an error naming the field, no OverflowError

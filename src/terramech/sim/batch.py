@@ -59,9 +59,21 @@ class Packed:
         return tuple(getattr(self, name) for name in _ARRAYS)
 
 
+STEP_LIMIT = 10**10
+"""The most steps a run may take through the Python API (a config is held to a smaller budget)."""
+
+
 def step_count(time_limit: float, time_step: float) -> int:
     """Steps of a run: ceil(time_limit / time_step), robust to the rounding of the quotient."""
-    return int(math.ceil(time_limit / time_step - 1e-9))
+    ratio = time_limit / time_step if time_step > 0.0 else math.inf
+    if not math.isfinite(ratio) or ratio > STEP_LIMIT:
+        from ..errors import ParameterError
+
+        raise ParameterError(
+            f"SimulationSettings: time_limit {time_limit!r} s over time_step {time_step!r} s is {ratio:.3g} steps, "
+            f"more than {STEP_LIMIT:.0e}; use a longer time step or a shorter time limit", field="time_step",
+            value=time_step)
+    return int(math.ceil(ratio - 1e-9))
 
 
 def pack(model, settings) -> Packed:
