@@ -97,19 +97,26 @@ def single_run(rounds: int) -> dict:
             "realtime_per_wall_s_median": statistics.median(per_wall), "rounds_per_cpu_s": per_cpu}
 
 
-def one_rover_ratio(seconds: float, rounds: int) -> dict:
-    from terramech.config import batch_model, load_scenario
+def interleaved(model, settings, rounds: int, rover_seconds: float):
+    """Simulated rover-seconds per CPU-second of the kernel and of the numpy loop, alternating which goes first."""
     from terramech.sim import simulate, simulate_reference
 
-    config, label = load_scenario("apollo15-traverse", [f'simulation.time_limit="{seconds} s"'])
-    model, settings = batch_model([config], label)
-    simulate(model, settings)
+    simulate(model, settings)  # compiled and loaded
     kernel, numpy_ = [], []
     for r in range(rounds):
         order = (simulate, simulate_reference) if r % 2 == 0 else (simulate_reference, simulate)
         for function in order:
             _, _, cpu = timed(lambda f=function: f(model, settings))
-            (kernel if function is simulate else numpy_).append(seconds / cpu)
+            (kernel if function is simulate else numpy_).append(rover_seconds / cpu)
+    return kernel, numpy_
+
+
+def one_rover_ratio(seconds: float, rounds: int) -> dict:
+    from terramech.config import batch_model, load_scenario
+
+    config, label = load_scenario("apollo15-traverse", [f'simulation.time_limit="{seconds} s"'])
+    model, settings = batch_model([config], label)
+    kernel, numpy_ = interleaved(model, settings, rounds, seconds)
     ratios = [a / b for a, b in zip(kernel, numpy_)]
     return {"simulated_s": seconds, "kernel_realtime_per_cpu_s_median": statistics.median(kernel),
             "numpy_realtime_per_cpu_s_median": statistics.median(numpy_),
@@ -164,7 +171,6 @@ def batch_throughput(size: int, seconds: float, rounds: int, seed: int) -> dict:
 def batch_ratio(size: int, seconds: float, rounds: int) -> dict:
     """Kernel against the numpy loop on one BatchModel (shared terrain, different masses and gains)."""
     from terramech.config import batch_model, load_scenario
-    from terramech.sim import simulate, simulate_reference
 
     rng = np.random.default_rng(5)
     configs = [load_scenario("apollo15-traverse", [f'rover.mass="{m:.3f} kg"', f'controller.kp="{kp:.3f} N m s/m"',
@@ -174,13 +180,7 @@ def batch_ratio(size: int, seconds: float, rounds: int) -> dict:
     from dataclasses import replace
 
     settings = replace(settings, record=False)
-    simulate(model, settings)
-    kernel, numpy_ = [], []
-    for r in range(rounds):
-        order = (simulate, simulate_reference) if r % 2 == 0 else (simulate_reference, simulate)
-        for function in order:
-            _, _, cpu = timed(lambda f=function: f(model, settings))
-            (kernel if function is simulate else numpy_).append(size * seconds / cpu)
+    kernel, numpy_ = interleaved(model, settings, rounds, size * seconds)
     ratios = [a / b for a, b in zip(kernel, numpy_)]
     return {"rovers": size, "simulated_s_each": seconds,
             "kernel_rover_s_per_cpu_s_median": statistics.median(kernel),
