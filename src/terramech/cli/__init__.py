@@ -17,7 +17,7 @@ from ..errors import TerramechError
 __all__ = ["main", "ArgumentParser", "UsageError"]
 
 # Subcommand modules, in the order ``terramech --help`` lists them.
-SUBCOMMANDS = ("run", "scenarios", "wheel", "soils")
+SUBCOMMANDS = ("run", "sweep", "montecarlo", "scenarios", "wheel", "soils")
 
 
 class UsageError(Exception):

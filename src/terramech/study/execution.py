@@ -1,0 +1,310 @@
+"""Running a study's runs: in chunks, on a local process pool, in-process or on a Dask cluster.
+
+A study is a list of runs, each the study's resolved base config (TOML text) and the
+overrides of its point.  The runs are split into chunks of consecutive runs; each chunk
+is one :func:`terramech.run_batch` call and is keyed by its index, so results are put
+back in run order whatever order chunks finish in, and a chunk that is run again (its
+worker died) replaces its first result instead of adding to it.  Since every run of a
+batch gets exactly the result it gets alone, the results are the same, bit for bit,
+whatever the chunk size, the number of workers or where they run.
+
+Where the chunks go:
+
+* ``workers=1``: in this process, one after the other;
+* ``workers=N`` (default: every core this process may use): a local process pool of N
+  workers, started by ``forkserver`` where the platform has it (else ``spawn``): the
+  server imports terramech and loads the compiled kernel from numba's on-disk cache
+  once, and each worker is forked from it ready to run;
+* ``scheduler=ADDRESS`` (or the ``TERRAMECH_SCHEDULER`` environment variable): the
+  workers of a Dask distributed cluster (``pip install "terramech[dask]"``); terramech
+  must be importable on them.
+
+Inside a worker the kernel runs on one numba thread, so N workers use N cores.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import time
+import tomllib
+from dataclasses import dataclass
+
+__all__ = ["Chunk", "plan_chunks", "execute", "run_chunk", "default_workers", "WorkerLost", "SCHEDULER_ENV"]
+
+SCHEDULER_ENV = "TERRAMECH_SCHEDULER"
+POOL_RESTARTS = 3
+"""How many times a local pool whose worker died is started again before the study gives up."""
+
+
+class WorkerLost(RuntimeError):
+    """Workers kept dying: the study stopped (nothing that looks complete is written)."""
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """Runs ``start`` to ``stop`` (exclusive) of a study, the ``index``-th chunk."""
+
+    index: int
+    start: int
+    stop: int
+
+    @property
+    def size(self) -> int:
+        return self.stop - self.start
+
+
+def default_workers() -> int:
+    """The cores this process may run on."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def default_chunk_size(runs: int, workers: int) -> int:
+    """About four chunks a worker (for load balance and a moving progress bar), at most 64 runs each."""
+    return max(1, min(64, math.ceil(runs / (4 * max(1, workers)))))
+
+
+def plan_chunks(runs: int, chunk_size: int) -> list[Chunk]:
+    """Consecutive chunks of at most ``chunk_size`` runs covering runs 0 to ``runs - 1``."""
+    if chunk_size < 1:
+        raise ValueError(f"chunk_size must be >= 1, not {chunk_size}")
+    return [Chunk(i, start, min(start + chunk_size, runs)) for i, start in enumerate(range(0, runs, chunk_size))]
+
+
+# --------------------------------------------------------------------------- one chunk (runs in a worker)
+
+
+def configs_of(base_toml: str, overrides_list, label: str = "study"):
+    """Validated configs: the base config with each run's overrides applied."""
+    from ..config import apply_overrides, validate
+
+    base = tomllib.loads(base_toml)
+    configs = []
+    for i, overrides in enumerate(overrides_list):
+        data = apply_overrides(copy.deepcopy(base), list(overrides), source=f"{label} run {i}")
+        configs.append(validate(data, f"{label} run {i}"))
+    return configs
+
+
+def run_chunk(index: int, base_toml: str, overrides_list, threads: int | None = 1):
+    """Run one chunk: ``(index, rows)``, a row of metrics (plain Python values) per run, in order.
+
+    A run whose state goes non-finite is reported as ``termination = "failed"`` with the
+    error in its ``note``; the chunk's other runs are unaffected.
+    """
+    from ..errors import SimulationError
+    from ..run import run_batch
+    from .results import metric_row
+
+    previous = _set_threads(threads)
+    try:
+        configs = configs_of(base_toml, overrides_list)
+        try:
+            outcomes = run_batch(configs)
+            return index, [metric_row(o["summary"]) for o in outcomes]
+        except SimulationError:
+            rows = []
+            for config in configs:  # find the run that failed: each alone gives the same result as in the batch
+                try:
+                    rows.append(metric_row(run_batch([config])[0]["summary"]))
+                except SimulationError as error:
+                    rows.append(metric_row(None, note=str(error).replace("\n", " ")))
+            return index, rows
+    finally:
+        _set_threads(previous)
+
+
+def _set_threads(threads: int | None) -> int | None:
+    """Set numba's thread count for this thread; returns the previous count (None: left alone)."""
+    if threads is None:
+        return None
+    import numba
+
+    previous = numba.get_num_threads()
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    return previous
+
+
+def _init_worker():
+    """Pool worker start: Ctrl-C is the parent's to handle (it stops the pool); one numba thread."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _set_threads(1)
+
+
+# --------------------------------------------------------------------------- the campaign
+
+
+def execute(base_toml: str, overrides_list, *, workers: int | None = None, scheduler=None,
+            chunk_size: int | None = None, progress=None) -> tuple[list[dict], dict]:
+    """Run every run of a study; returns (rows in run order, how it ran).
+
+    Parameters
+    ----------
+    base_toml : str
+        The resolved base config (``terramech.config.resolved_toml``).
+    overrides_list : list of list of str
+        Each run's ``KEY=VALUE`` overrides.
+    workers : int, optional
+        Local pool size (default: every core); 1 runs in this process.  Ignored with a scheduler.
+    scheduler : str or distributed.Client, optional
+        A Dask scheduler address (``tcp://host:8786``) or client; default ``$TERRAMECH_SCHEDULER``.
+    chunk_size : int, optional
+        Runs per chunk (one ``run_batch`` call each); default about four chunks a worker.
+    progress : callable, optional
+        Called as ``progress(runs_done, runs_total)`` whenever a chunk completes.
+
+    Returns
+    -------
+    rows : list of dict
+        One per run, in order (see :func:`terramech.study.results.metric_row`).
+    info : dict
+        ``executor`` ("in-process", "pool" or "dask"), ``workers``, ``chunk_size``, ``chunks``,
+        ``restarts`` (times a dead worker's chunks were run again), ``elapsed`` [s].
+    """
+    overrides_list = [list(o) for o in overrides_list]
+    total = len(overrides_list)
+    scheduler = scheduler if scheduler is not None else (os.environ.get(SCHEDULER_ENV) or None)
+    started = time.perf_counter()
+    client, own_client = None, False
+    if scheduler is not None:
+        client, own_client = _client(scheduler)
+        workers = max(1, sum(client.nthreads().values()))
+        executor = "dask"
+    else:
+        workers = default_workers() if workers is None else int(workers)
+        if workers < 1:
+            raise ValueError(f"workers must be >= 1, not {workers}")
+        executor = "in-process" if workers == 1 else "pool"
+    size = chunk_size or default_chunk_size(total, workers)
+    chunks = plan_chunks(total, size)
+    if executor == "pool" and len(chunks) == 1:
+        executor = "in-process"  # one chunk: a pool would only add its start-up
+    results: dict[int, list] = {}
+    done = [0]
+
+    def store(index, rows):
+        if index in results:  # a chunk run twice (its first worker was thought lost): keep one
+            return
+        if len(rows) != chunks[index].size:
+            raise RuntimeError(f"chunk {index} returned {len(rows)} rows for {chunks[index].size} runs")
+        results[index] = rows
+        done[0] += len(rows)
+        if progress is not None:
+            progress(done[0], total)
+
+    restarts = 0
+    try:
+        if executor == "dask":
+            _run_dask(client, chunks, base_toml, overrides_list, store)
+        elif executor == "pool":
+            restarts = _run_pool(chunks, base_toml, overrides_list, min(workers, len(chunks)), store, results)
+        else:
+            for chunk in chunks:
+                store(*run_chunk(chunk.index, base_toml, overrides_list[chunk.start:chunk.stop], threads=1))
+    finally:
+        if own_client:
+            client.close()
+    rows = [row for chunk in chunks for row in results[chunk.index]]
+    info = {"executor": executor, "workers": workers if executor != "in-process" else 1, "chunk_size": size,
+            "chunks": len(chunks), "restarts": restarts, "elapsed": time.perf_counter() - started}
+    if executor == "dask":
+        info["scheduler"] = str(getattr(client, "scheduler", None) and client.scheduler.address)
+    return rows, info
+
+
+def _context():
+    """The start method of pool workers: forkserver (with terramech preloaded) where available, else spawn.
+
+    Not fork: a process that has run numba's threaded kernel must not be forked.
+    """
+    import multiprocessing
+
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(["terramech.study._preload"])
+        return context
+    return multiprocessing.get_context("spawn")
+
+
+def _run_pool(chunks, base_toml, overrides_list, workers, store, results) -> int:
+    """Run the chunks on a local process pool; a pool broken by a dead worker is started again."""
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    restarts = 0
+    context = _context()
+    while True:
+        pending = [c for c in chunks if c.index not in results]
+        if not pending:
+            return restarts
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=context,
+                                   initializer=_init_worker)
+        try:
+            futures = [pool.submit(run_chunk, c.index, base_toml, overrides_list[c.start:c.stop]) for c in pending]
+            try:
+                for future in as_completed(futures):
+                    store(*future.result())
+            except BrokenProcessPool:
+                # a worker died (killed, out of memory): keep every chunk that finished, run the rest again
+                for future in futures:
+                    if future.done() and not future.cancelled() and future.exception() is None:
+                        store(*future.result())
+                restarts += 1
+                if restarts > POOL_RESTARTS:
+                    raise WorkerLost(f"pool workers died {restarts} times; {len(chunks) - len(results)} of "
+                                     f"{len(chunks)} chunks not run") from None
+                continue
+        except BaseException:
+            _stop(pool)
+            raise
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _stop(pool):
+    """Stop a pool at once (Ctrl-C, an error): cancel what is queued and end its workers."""
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in list((getattr(pool, "_processes", None) or {}).values()):  # no public way to end running workers
+        if process.is_alive():
+            process.terminate()
+
+
+def _client(scheduler):
+    """A Dask client for an address (ours to close) or the client given (the caller's)."""
+    try:
+        from distributed import Client
+    except ImportError:
+        from ..errors import TerramechError
+
+        raise TerramechError('a Dask scheduler needs the dask extra: pip install "terramech[dask]"') from None
+    if isinstance(scheduler, Client):
+        return scheduler, False
+    try:
+        return Client(str(scheduler), set_as_default=False, timeout="20s"), True
+    except OSError as error:
+        from ..errors import TerramechError
+
+        raise TerramechError(f"cannot reach the Dask scheduler at {scheduler}: {error}") from None
+
+
+def _run_dask(client, chunks, base_toml, overrides_list, store):
+    """Run the chunks as Dask tasks; the scheduler runs a lost worker's tasks again elsewhere."""
+    import uuid
+
+    from distributed import as_completed
+
+    token = uuid.uuid4().hex[:12]
+    base = client.scatter(base_toml, broadcast=True)
+    futures = [client.submit(run_chunk, c.index, base, overrides_list[c.start:c.stop], key=f"terramech-chunk-{token}"
+                             f"-{c.index}", pure=False, retries=POOL_RESTARTS) for c in chunks]
+    try:
+        for future in as_completed(futures):
+            store(*future.result())
+    finally:
+        client.cancel(futures)

@@ -1,0 +1,226 @@
+"""A study's table and results directory: ``runs.csv`` (and ``runs.parquet``), ``summary.json``, ``config.toml``.
+
+``runs.csv`` has one row per run: ``run`` (its index, the ROW of ``--replay``), the varied
+values in SI with their unit in the column title (``rover.wheel.diameter [m]``), then the
+run's summary metrics (:data:`METRICS`).  Floats are written with ``repr``, so the values
+read back are the floats that ran, and the file is the same bit for bit whenever the
+same study runs again.  ``config.toml`` is the resolved base config: the run of a row is
+``terramech run DIR/config.toml --set KEY=VALUE ...`` with the row's values.
+
+The directory is written into a temporary sibling (``.NAME.partial-XXXX``) and renamed
+to its name only when every file is complete, ``summary.json`` last: an interrupted
+study never leaves a directory that looks complete.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+__all__ = ["METRICS", "metric_row", "StudyTable", "write_study", "check_replaceable", "read_runs", "replay_overrides"]
+
+# summary metric -> unit ("-" for a plain number, None for text); the columns after the varied keys
+METRICS = {
+    "termination": None,
+    "distance": "m",
+    "duration": "s",
+    "energy": "J",
+    "energy_per_distance": "J/m",
+    "mean_slip": "-",
+    "max_sinkage": "m",
+    "regime_fraction.roll": "-",
+    "regime_fraction.stall": "-",
+    "regime_fraction.slip": "-",
+    "regime_fraction.spin": "-",
+    "motor_limited_fraction": "-",
+    "safe_load_exceeded": "-",
+    "stuck_position": "m",
+    "final_speed": "m/s",
+    "newton_capped_steps": "-",
+    "note": None,
+}
+
+STUDY_FILES = ("runs.csv", "runs.parquet", "summary.json", "config.toml")
+
+
+def column_title(name: str, unit: str | None) -> str:
+    return name if unit is None else f"{name} [{unit}]"
+
+
+def metric_row(summary: dict | None, note: str = "") -> dict:
+    """The metrics of one run's summary as plain Python values (None where undefined)."""
+    row: dict = {}
+    for name in METRICS:
+        if name == "note":
+            row[name] = note
+            continue
+        if summary is None:
+            row[name] = "failed" if name == "termination" else None
+            continue
+        head, _, tail = name.partition(".")
+        value = summary.get(head)
+        if tail:
+            value = value[tail]
+        row[name] = _plain(value)
+    return row
+
+
+def _plain(value):
+    if value is None or isinstance(value, (str, bool)):
+        return value
+    if isinstance(value, int) or (hasattr(value, "dtype") and value.dtype.kind in "iu"):
+        return int(value)
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+class StudyTable(dict):
+    """A study's table, column title -> list of values (``pandas.DataFrame(table)`` takes it as is).
+
+    ``summary`` is the document of ``summary.json``, ``out`` the results directory (or None),
+    ``notes`` messages such as skipped plots.
+    """
+
+    def __init__(self, columns: dict, summary: dict, out=None, notes=()):
+        super().__init__(columns)
+        self.summary = summary
+        self.out = out
+        self.notes = list(notes)
+
+    def to_pandas(self):
+        """The table as a pandas DataFrame (``pip install "terramech[pandas]"``)."""
+        import pandas as pd
+
+        return pd.DataFrame(dict(self))
+
+    @property
+    def rows(self) -> int:
+        return len(next(iter(self.values()), []))
+
+
+def table_columns(keys, values, rows) -> dict:
+    """Columns of ``runs.csv``: run index, each key's SI values, each metric."""
+    columns = {"run": list(range(len(rows)))}
+    for j, key in enumerate(keys):
+        columns[key.column] = [float(v[j]) if not key.integer else int(v[j]) for v in values]
+    for name, unit in METRICS.items():
+        columns[column_title(name, unit)] = [row[name] for row in rows]
+    return columns
+
+
+def csv_text(columns: dict) -> str:
+    """The CSV text of a table: floats by ``repr`` (exact), empty cells for undefined values."""
+    def cell(v):
+        if v is None:
+            return ""
+        if isinstance(v, float):
+            return repr(v)
+        return str(v)
+
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(list(columns))
+    writer.writerows([[cell(v) for v in row] for row in zip(*columns.values())])
+    return buffer.getvalue()
+
+
+def parquet_bytes(columns: dict) -> bytes | None:
+    """The table as Parquet (None when pyarrow is not installed)."""
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        return None
+    sink = io.BytesIO()
+    pq.write_table(pa.table({name: pa.array(values) for name, values in columns.items()}), sink)
+    return sink.getvalue()
+
+
+def check_replaceable(out: Path):
+    """Refuse to replace anything but an earlier study result (``--out ~/project`` must not delete a project)."""
+    from ..errors import TerramechError
+
+    if not out.exists() and not out.is_symlink():
+        return
+    if out.is_symlink() or not out.is_dir():
+        raise TerramechError(f"{out} exists and is not a plain directory; choose another results directory")
+    foreign = sorted(p.name for p in out.iterdir() if p.name not in STUDY_FILES and not p.name.endswith(".png"))
+    if foreign:
+        raise TerramechError(f"{out} exists and is not a terramech study (it holds {', '.join(foreign[:3])}"
+                             f"{', ...' if len(foreign) > 3 else ''}); choose another results directory")
+
+
+def write_study(out: Path, columns: dict, summary: dict, config_toml: str, plot=None) -> list[str]:
+    """Write a study's directory atomically; ``plot(folder)`` draws its PNGs there. Returns notes."""
+    out = Path(out)
+    check_replaceable(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    notes = []
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    try:
+        tmp.chmod(0o777 & ~umask)
+        (tmp / "config.toml").write_text(config_toml, encoding="utf-8")
+        (tmp / "runs.csv").write_text(csv_text(columns), encoding="utf-8")
+        parquet = parquet_bytes(columns)
+        if parquet is not None:
+            (tmp / "runs.parquet").write_bytes(parquet)
+        if plot is not None:
+            try:
+                summary["plots"] = plot(tmp)
+            except ImportError:
+                notes.append('plots skipped: matplotlib is not installed (pip install "terramech[plot]")')
+        # summary.json last: its presence marks a complete directory
+        (tmp / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+        if out.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
+            os.replace(out, old)
+            try:
+                os.replace(tmp, out)
+            except BaseException:
+                os.replace(old, out)
+                raise
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return notes
+
+
+def read_runs(path) -> list[dict]:
+    """The rows of a study's ``runs.csv`` (strings, keyed by column title)."""
+    with Path(path).open(newline="", encoding="utf-8") as handle:
+        return list(csv.DictReader(handle))
+
+
+def replay_overrides(folder, row: int) -> tuple[Path, list[str]]:
+    """``(config.toml, overrides)`` that run row ``row`` of a study directory again, exactly."""
+    from ..config import load_scenario
+    from ..errors import TerramechError
+    from .keys import resolve_key
+
+    folder = Path(folder)
+    summary_file, config_file, runs_file = (folder / n for n in ("summary.json", "config.toml", "runs.csv"))
+    if not summary_file.is_file() or not config_file.is_file() or not runs_file.is_file():
+        raise TerramechError(f"--replay {folder}: not a complete terramech study (needs summary.json, config.toml "
+                             "and runs.csv)")
+    summary = json.loads(summary_file.read_text(encoding="utf-8"))
+    rows = read_runs(runs_file)
+    if not 0 <= row < len(rows):
+        raise TerramechError(f"--replay {folder} {row}: no such row; the study has runs 0 to {len(rows) - 1}")
+    config, _ = load_scenario(str(config_file))
+    overrides = []
+    for entry in summary["keys"]:
+        key = resolve_key(entry["key"], config, option="--replay")
+        text = rows[row][key.column]
+        overrides.append(key.override(int(text) if key.integer else float(text)))
+    return config_file, overrides
