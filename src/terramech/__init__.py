@@ -12,6 +12,7 @@ from .resistance import WheelForces, WheelResistance
 from .run import run_batch, run_scenario
 from .sim.results import RunResult, load_result
 from .soil import SoilParameter, soil_presets
+from .study import montecarlo, sweep
 from .wheel import WheelParameter
 
 __version__ = "0.1.0"
@@ -31,9 +32,11 @@ __all__ = [
     "formulas",
     "sim",
     "load_result",
+    "montecarlo",
     "run_batch",
     "run_scenario",
     "slip_ratio",
     "soil_presets",
+    "sweep",
     "__version__",
 ]

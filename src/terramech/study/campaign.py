@@ -7,7 +7,6 @@ import time
 import tomllib
 from pathlib import Path
 
-from .. import __version__
 from ..errors import ConfigError
 from .execution import execute
 from .keys import UsageProblem, resolve_key
@@ -52,14 +51,14 @@ def check_runs(base_toml: str, keys, values, describe, option: str = "--vary"):
 
     ``describe(i)`` names run ``i`` in a message (``point 3 (rover.wheel.diameter = 0.2 m)``).
     """
-    from ..config import apply_overrides, validate
+    from ..config import apply_overrides, build, validate
 
     base = tomllib.loads(base_toml)
     overrides_list = []
     for i, point in enumerate(values):
         overrides = [key.override(v) for key, v in zip(keys, point)]
         try:
-            validate(apply_overrides(copy.deepcopy(base), overrides, source="study"), "study")
+            build(validate(apply_overrides(copy.deepcopy(base), overrides, source="study"), "study"), "study")
         except ConfigError as error:
             problems = "; ".join(error.errors)
             named = keys[0].key if len(keys) == 1 else ", ".join(k.key for k in keys)
@@ -80,6 +79,8 @@ def run_study(kind: str, scenario_label: str, base_toml: str, keys, values, over
                 "termination_counts": _counts(columns["termination"])}
     document.update(analyse(columns))
     document["execution"] = {k: (round(v, 3) if isinstance(v, float) else v) for k, v in info.items()}
+    from .. import __version__
+
     document["terramech_version"] = __version__
     notes = []
     written = None

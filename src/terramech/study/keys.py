@@ -13,8 +13,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from pydantic import BaseModel
-
 from ..errors import ParameterError, suggest
 from ..units import to_si
 
@@ -78,7 +76,7 @@ def resolve_key(key: str, config, option: str = "--vary") -> StudyKey:
     if not key.strip() or any(not p for p in parts):
         raise UsageProblem(f"{option} {key!r}: expected a dotted config key such as rover.wheel.diameter",
                            option=option)
-    model: type[BaseModel] | None = ScenarioConfig
+    model = ScenarioConfig
     node = config
     field = None
     i = 0
