@@ -176,6 +176,7 @@ def execute(base_toml: str, overrides_list, *, workers: int | None = None, sched
         client, own_client = _client(scheduler)
         workers = max(1, sum(client.nthreads().values()))
         executor = "dask"
+        address = client.scheduler.address
     else:
         workers = default_workers() if workers is None else int(workers)
         if workers < 1:
@@ -214,7 +215,7 @@ def execute(base_toml: str, overrides_list, *, workers: int | None = None, sched
     info = {"executor": executor, "workers": workers if executor != "in-process" else 1, "chunk_size": size,
             "chunks": len(chunks), "restarts": restarts, "elapsed": time.perf_counter() - started}
     if executor == "dask":
-        info["scheduler"] = str(getattr(client, "scheduler", None) and client.scheduler.address)
+        info["scheduler"] = address
     return rows, info
 
 
@@ -304,7 +305,7 @@ def _run_dask(client, chunks, base_toml, overrides_list, store):
     futures = [client.submit(run_chunk, c.index, base, overrides_list[c.start:c.stop], key=f"terramech-chunk-{token}"
                              f"-{c.index}", pure=False, retries=POOL_RESTARTS) for c in chunks]
     try:
-        for future in as_completed(futures):
+        for future in as_completed(futures, loop=client.loop):
             store(*future.result())
     finally:
         client.cancel(futures)
