@@ -174,7 +174,8 @@ def test_bad_range_or_key_exits_2_with_one_line_naming_the_option(tmp_path, vary
     ([], "--vary is required"),
     (["--vary", "rover.wheel.diameter=0.6 m:1.2 m:2", "--workers", "0"], "--workers '0'"),
     (["--vary", "rover.wheel.diameter=0.6 m:1.2 m:2", "--chunk-size", "x"], "--chunk-size 'x'"),
-    (["--vary", "rover.wheel.diameter=0.6 m:1.2 m:2", "--metric", "energy_per_distanse"], "did you mean 'energy_per_distance'"),
+    (["--vary", "rover.wheel.diameter=0.6 m:1.2 m:2", "--metric", "energy_per_distanse"],
+     "did you mean 'energy_per_distance'"),
     (["--vary", "rover.wheel.diameter=0.6 m:1.2 m:2", "--vary", "rover.wheel.diameter=1 m:2 m:2"], "given twice"),
 ])
 def test_bad_options_exit_2(tmp_path, argv, expected):
