@@ -208,10 +208,11 @@ def test_a_killed_pool_worker_is_replaced_and_no_run_is_lost_or_counted_twice(re
 
     out, _ = reference
     killed = []
+    others = {p.pid for p in multiprocessing.active_children()}  # say, a Dask cluster's processes: not ours
 
     def kill_one_worker(done, total):
-        if not killed:  # after the first chunk, while the others run: kill a worker outright
-            victim = multiprocessing.active_children()[0]
+        if done and not killed:  # after the first chunk, while the others run: kill a pool worker outright
+            victim = next(p for p in multiprocessing.active_children() if p.pid not in others)
             os.kill(victim.pid, signal.SIGKILL)
             killed.append(victim.pid)
 
@@ -230,7 +231,7 @@ def test_a_killed_dask_worker_is_replaced_and_no_run_is_lost_or_counted_twice(re
         killed = []
 
         def kill_one_worker(done, total):
-            if not killed:
+            if done and not killed:
                 victim = next(iter(pids.values()))
                 os.kill(victim, signal.SIGKILL)
                 killed.append(victim)

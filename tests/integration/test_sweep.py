@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import functools
 import io
 import json
 import math
@@ -188,7 +189,7 @@ def test_an_interrupted_sweep_leaves_nothing_that_looks_complete(tmp_path):
     out = tmp_path / "study"
 
     def interrupt(done, total):
-        if done < total:
+        if 0 < done < total:  # Ctrl-C after the first point ran
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
@@ -229,7 +230,7 @@ def test_progress_is_runs_done_of_total():
     calls = []
     tm.sweep("apollo15-traverse", ["rover.wheel.diameter=0.6 m:1.2 m:5"], overrides=[SHORT[1]], workers=1,
              chunk_size=2, progress=lambda done, total: calls.append((done, total)))
-    assert calls == [(2, 5), (4, 5), (5, 5)]  # chunks of 2, 2 and 1 runs
+    assert calls == [(0, 5), (2, 5), (4, 5), (5, 5)]  # the start, then chunks of 2, 2 and 1 runs
 
 
 def test_sweep_example_prints_the_table_and_the_best_diameter(tmp_path, capsys):
@@ -242,3 +243,22 @@ def test_sweep_example_prints_the_table_and_the_best_diameter(tmp_path, capsys):
     best = DIAMETERS[energies.index(min(energies))]
     assert lines[-1].startswith("least energy per distance") and f"D = {best:.3g} m" in lines[-1]
     assert (tmp_path / "example" / "runs.csv").is_file()
+
+
+@functools.cache
+def _generators():
+    return runpy.run_path(str(ROOT / "docs" / "generators_study.py"), run_name="generators_study")
+
+
+@pytest.mark.parametrize("page", ["cli-sweep.md", "cli-montecarlo.md"])
+def test_generated_regions_of_the_study_pages_are_current(page):
+    generators = _generators()
+    text = (ROOT / "docs" / page).read_text(encoding="utf-8")
+    regions = generators["regions"](text)
+    assert regions, f"{page} has no generated region"
+    for name, body in regions.items():
+        assert body == generators["GENERATORS"][name](), f"{page} region {name} is stale: " \
+                                                          "run python docs/generators_study.py --write"
+    for image in ("study-sweep-energy_per_distance.png", "study-sweep-mean_slip.png",
+                  "study-montecarlo-histograms.png", "study-montecarlo-sensitivity.png"):
+        assert (ROOT / "docs" / "img" / image).stat().st_size > 1000

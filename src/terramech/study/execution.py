@@ -11,7 +11,8 @@ whatever the chunk size, the number of workers or where they run.
 Where the chunks go:
 
 * ``workers=1``: in this process, one after the other;
-* ``workers=N`` (default: every core this process may use): a local process pool of N
+* ``workers=N`` (default: every core this process may use; a study of at most 16 runs
+  runs in-process unless workers are asked for): a local process pool of N
   workers, started by ``forkserver`` where the platform has it (else ``spawn``): the
   server imports terramech and loads the compiled kernel from numba's on-disk cache
   once, and each worker is forked from it ready to run;
@@ -34,6 +35,9 @@ from dataclasses import dataclass
 __all__ = ["Chunk", "plan_chunks", "execute", "run_chunk", "default_workers", "WorkerLost", "SCHEDULER_ENV"]
 
 SCHEDULER_ENV = "TERRAMECH_SCHEDULER"
+SMALL_STUDY = 16
+"""A study of at most this many runs runs in-process unless workers are asked for: a pool's start-up
+(a fresh interpreter loading terramech and the compiled kernel, a few seconds) would cost more than it saves."""
 POOL_RESTARTS = 3
 """How many times a local pool whose worker died is started again before the study gives up."""
 
@@ -151,13 +155,14 @@ def execute(base_toml: str, overrides_list, *, workers: int | None = None, sched
     overrides_list : list of list of str
         Each run's ``KEY=VALUE`` overrides.
     workers : int, optional
-        Local pool size (default: every core); 1 runs in this process.  Ignored with a scheduler.
+        Local pool size (default: every core, or this process alone for a study of at most
+        :data:`SMALL_STUDY` runs); 1 runs in this process.  Ignored with a scheduler.
     scheduler : str or distributed.Client, optional
         A Dask scheduler address (``tcp://host:8786``) or client; default ``$TERRAMECH_SCHEDULER``.
     chunk_size : int, optional
         Runs per chunk (one ``run_batch`` call each); default about four chunks a worker.
     progress : callable, optional
-        Called as ``progress(runs_done, runs_total)`` whenever a chunk completes.
+        Called as ``progress(runs_done, runs_total)`` at the start and whenever a chunk completes.
 
     Returns
     -------
@@ -178,7 +183,8 @@ def execute(base_toml: str, overrides_list, *, workers: int | None = None, sched
         executor = "dask"
         address = client.scheduler.address
     else:
-        workers = default_workers() if workers is None else int(workers)
+        small = workers is None and total <= SMALL_STUDY
+        workers = 1 if small else default_workers() if workers is None else int(workers)
         if workers < 1:
             raise ValueError(f"workers must be >= 1, not {workers}")
         executor = "in-process" if workers == 1 else "pool"
@@ -199,6 +205,8 @@ def execute(base_toml: str, overrides_list, *, workers: int | None = None, sched
         if progress is not None:
             progress(done[0], total)
 
+    if progress is not None:
+        progress(0, total)  # the bar shows at once, not after the first chunk
     restarts = 0
     try:
         if executor == "dask":

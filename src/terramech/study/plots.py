@@ -9,7 +9,7 @@ from .results import METRICS, column_title
 __all__ = ["sweep_plots", "montecarlo_plots"]
 
 LABELS = {"energy_per_distance": "energy per distance [J/m]", "mean_slip": "mean slip [-]",
-          "max_sinkage": "max sinkage [m]", "distance": "distance [m]", "duration": "duration [s]",
+          "max_sinkage": "max sinkage [mm]", "distance": "distance [m]", "duration": "duration [s]",
           "energy": "energy [J]", "final_speed": "final speed [m/s]", "stuck_position": "stuck at [m]"}
 
 
@@ -27,8 +27,14 @@ def _label(metric: str) -> str:
     return LABELS.get(metric, f"{metric} [{unit}]" if unit and unit != "-" else metric)
 
 
+SCALE = {"max_sinkage": 1e3}  # drawn in mm: metres give tick labels of five digits that overlap
+
+
 def _floats(columns, metric):
-    return np.array([np.nan if v is None else float(v) for v in columns[column_title(metric, METRICS[metric])]])
+    """A metric's values as drawn (NaN where undefined), in the unit of its label."""
+    scale = SCALE.get(metric, 1.0)
+    return np.array([np.nan if v is None else scale * float(v)
+                     for v in columns[column_title(metric, METRICS[metric])]])
 
 
 def sweep_plots(folder, keys, axes, columns, metrics, label="") -> list[str]:
@@ -90,7 +96,9 @@ def montecarlo_plots(folder, keys, columns, document, label="") -> list[str]:
             pct = document.get(f"{metric}_percentiles") or {}
             for p, value in pct.items():
                 if value is not None:
-                    ax.axvline(value, color="C3" if p == "50" else "0.4", lw=1, ls="-" if p == "50" else "--")
+                    median = p == "50"
+                    ax.axvline(SCALE.get(metric, 1.0) * value, color="C3" if median else "0.4", lw=1,
+                               ls="-" if median else "--")
         ax.set_xlabel(_label(metric))
         ax.set_ylabel("runs")
     fig.suptitle(f"{label}: {document['runs']} runs, p(stuck) = {document['p_stuck']:.3g} "
