@@ -97,7 +97,8 @@ def scaling_table() -> str:
     lines = [f"Measured on {m['cpu'] or 'an unnamed CPU'}, {m['cores']} cores, Python {m['python']}, numba "
              f"{m['numba']}; load average {report['load_average_start'][0]:.1f} at the start and "
              f"{report['load_average_end'][0]:.1f} at the end (other processes shared the cores).", "",
-             "| runs | workers | how | chunks | wall time [s] | runs per second |", "|---|---|---|---|---|---|"]
+             "| runs | workers | how | chunks | wall time [s] | runs per second | load average after |",
+             "|---|---|---|---|---|---|---|"]
     rows = [*report["by_runs"], *report["by_workers"]]
     seen = set()
     for r in rows:
@@ -105,12 +106,14 @@ def scaling_table() -> str:
         if key in seen:
             continue
         seen.add(key)
+        load = r.get("load_after")
         lines.append(f"| {r['runs']} | {r['workers']} | {r['executor']} | {r['chunks']} | {r['wall_s']:.1f} | "
-                     f"{r['runs_per_s']:.1f} |")
+                     f"{r['runs_per_s']:.1f} | {'-' if load is None else f'{load:.1f}'} |")
     c = report["campaign"]
     lines += ["", f"The {c['runs']}-run campaign, writing its files and plots: {c['wall_s']:.1f} s. One run costs "
-                  f"{1e3 * report['cpu_per_run_s']:.0f} ms of CPU on one core; the four-point sweep took "
-                  f"{report['sweep_4_points_s']:.1f} s, the pool's start-up included."]
+                  f"{1e3 * report['cpu_per_run_s']:.0f} ms of CPU on one core. The four-point sweep of the user guide, "
+                  f"`terramech sweep` in a fresh process (interpreter start, import, kernel load, four runs and "
+                  f"four plots), took {report['sweep_4_points_s']:.1f} s."]
     return "\n".join(lines)
 
 

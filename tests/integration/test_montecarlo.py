@@ -329,3 +329,29 @@ def test_montecarlo_example_prints_the_stuck_probability(tmp_path, capsys):
     assert lines[1].startswith(f"p(stuck): {s['p_stuck']:.3f}")
     assert lines[-1].startswith(f"matters most: {s['most_influential']}")
     assert s["most_influential"] == "terrain.segments.1.slope"   # the grade decides, within these ranges
+
+
+def test_ctrl_c_stops_the_workers_and_writes_nothing(tmp_path):
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "study"
+    command = [sys.executable, "-m", "terramech", "montecarlo", "apollo15-traverse", "--samples", "400", "--seed",
+               "1", "--vary", "rover.mass=normal(697 kg, 30 kg)", "--workers", "2", "--out", str(out), "--quiet"]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               start_new_session=True)
+    time.sleep(8)  # the pool is up and running chunks (400 runs take far longer than this)
+    os.killpg(process.pid, signal.SIGINT)  # Ctrl-C on a terminal: the whole foreground process group
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr
+    assert stderr.strip().splitlines()[-1] == f"terramech montecarlo: interrupted; nothing written to {out}"
+    assert list(tmp_path.iterdir()) == []
+    deadline = time.monotonic() + 20
+    while True:  # no worker left behind in the group
+        try:
+            os.killpg(process.pid, 0)
+        except ProcessLookupError:
+            break
+        assert time.monotonic() < deadline, "worker processes outlived the interrupted study"
+        time.sleep(0.2)

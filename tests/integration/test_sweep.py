@@ -262,3 +262,17 @@ def test_generated_regions_of_the_study_pages_are_current(page):
     for image in ("study-sweep-energy_per_distance.png", "study-sweep-mean_slip.png",
                   "study-montecarlo-histograms.png", "study-montecarlo-sensitivity.png"):
         assert (ROOT / "docs" / "img" / image).stat().st_size > 1000
+
+
+def test_a_list_the_scenario_does_not_have(tmp_path):
+    import re
+
+    from terramech.config import scenario_path
+
+    text = scenario_path("apollo15-traverse").read_text(encoding="utf-8")
+    text = re.sub(r"segments = \[.*?\n\]", 'profile = [["0 m", "0 m"], ["100 m", "0 m"]]', text, flags=re.DOTALL)
+    scenario = tmp_path / "flat.toml"
+    scenario.write_text(text, encoding="utf-8")
+    status, _, stderr = cli("sweep", scenario, "--vary", "terrain.segments.0.length=10 m:20 m:2", "--out",
+                            tmp_path / "s")
+    assert status == 2 and "this scenario has no [terrain.segments] list" in stderr, stderr

@@ -99,8 +99,10 @@ def resolve_key(key: str, config, option: str = "--vary") -> StudyKey:
             node = node[int(parts[i + 1])]
             i += 1
         elif node is None and inner is not None:
+            if i + 1 < len(parts) and parts[i + 1].isdigit():
+                raise UsageProblem(f"{option} {key}: this scenario has no [{'.'.join(parts[:i + 1])}] list "
+                                   "(it uses another form of the section)", option=option)
             # an optional table not present in this scenario (rover.axles.0.wheel): its fields stay valid
-            pass
         model = inner
         i += 1
     assert field is not None
