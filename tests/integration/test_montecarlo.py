@@ -167,7 +167,7 @@ def test_sobol_design_total_index_of_an_input_without_effect_is_zero():
 # ----------------------------------------------------------------------------- the same result anywhere
 
 
-@pytest.mark.parametrize("workers, chunk_size", [(2, 5), (2, 1), (2, 24), (1, 7)])
+@pytest.mark.parametrize("workers, chunk_size", [(2, 5), (2, 1), (2, 24), (3, 4), (1, 7)])
 def test_local_pool_gives_the_same_table_bit_for_bit(reference, tmp_path, workers, chunk_size):
     out, _ = reference
     table = campaign(tmp_path / "pool", workers=workers, chunk_size=chunk_size)
@@ -331,6 +331,37 @@ def test_montecarlo_example_prints_the_stuck_probability(tmp_path, capsys):
     assert s["most_influential"] == "terrain.segments.1.slope"   # the grade decides, within these ranges
 
 
+def test_progress_bar_on_a_terminal_counts_runs(tmp_path):
+    import fcntl
+    import pty
+    import struct
+    import subprocess
+    import sys
+    import termios
+
+    leader, follower = pty.openpty()
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 120, 0, 0))  # a 120-column terminal
+    command = [sys.executable, "-m", "terramech", "montecarlo", "slope-climb", "--samples", "6", "--seed", "1",
+               "--vary", VARY[0], "--out", str(tmp_path / "s"), "--no-plots", "--chunk-size", "2"]
+    done = subprocess.run(command, stdout=subprocess.PIPE, stderr=follower, timeout=300)
+    os.close(follower)
+    chunks = []
+    while True:
+        try:
+            data = os.read(leader, 65536)
+        except OSError:  # the terminal closed
+            break
+        if not data:
+            break
+        chunks.append(data)
+    os.close(leader)
+    terminal = b"".join(chunks).decode(errors="replace")
+    assert done.returncode == 0, terminal
+    assert "terramech montecarlo" in terminal and "6/6" in terminal     # runs done of N
+    assert "run/s" in terminal or "s/run" in terminal                      # the rate, from which the ETA
+    assert "<" in terminal                                                 # elapsed<remaining
+
+
 def test_ctrl_c_stops_the_workers_and_writes_nothing(tmp_path):
     import subprocess
     import sys
@@ -355,3 +386,27 @@ def test_ctrl_c_stops_the_workers_and_writes_nothing(tmp_path):
             break
         assert time.monotonic() < deadline, "worker processes outlived the interrupted study"
         time.sleep(0.2)
+
+
+def test_a_run_whose_state_goes_non_finite_is_reported_failed_and_the_others_are_kept(reference, monkeypatch):
+    import terramech.run
+    from terramech.errors import SimulationError
+
+    real = terramech.run.run_batch
+    reference_table = reference[1]
+    bad_slope = reference_table["terrain.segments.1.slope [rad]"][3]
+
+    def failing(runs, **kwargs):  # the kernel reports a non-finite state for the run of sample 3
+        runs = list(runs)
+        if any(c.terrain.segments[1].slope == bad_slope for c in runs):
+            raise SimulationError("rover 'run 3': speed became non-finite at step 12 (t = 0.12 s)", step=12)
+        return real(runs, **kwargs)
+
+    monkeypatch.setattr(terramech.run, "run_batch", failing)
+    table = campaign(None, workers=1, chunk_size=5)
+    assert table["termination"][3] == "failed" and "non-finite" in table["note"][3]
+    assert table["distance [m]"][3] is None
+    others = [i for i in range(SAMPLES) if i != 3]
+    # every other run of the chunk, rerun alone, gets its result: the same as in the reference table
+    assert [table["distance [m]"][i] for i in others] == [reference_table["distance [m]"][i] for i in others]
+    assert table.summary["termination_counts"]["failed"] == 1

@@ -150,6 +150,10 @@ def _usage(kind, message):
     return UsageError(f"terramech {kind}: error: {message}")
 
 
+MAX_ROWS = 50
+"""Rows of a sweep printed on the terminal; all of them are in runs.csv."""
+
+
 def format_table(table) -> str:
     """The sweep's points and main metrics, as printed by ``terramech sweep``."""
     summary = table.summary
@@ -159,7 +163,10 @@ def format_table(table) -> str:
     cells = [[_cell(v) for v in table[c]] for c in shown]
     widths = [max(len(c), *(len(v) for v in col)) for c, col in zip(shown, cells)]
     lines = ["  ".join(c.rjust(w) for c, w in zip(shown, widths))]
-    lines += ["  ".join(col[i].rjust(w) for col, w in zip(cells, widths)) for i in range(table.rows)]
+    shown_rows = min(table.rows, MAX_ROWS)
+    lines += ["  ".join(col[i].rjust(w) for col, w in zip(cells, widths)) for i in range(shown_rows)]
+    if table.rows > shown_rows:
+        lines.append(f"... {table.rows - shown_rows} more rows in runs.csv")
     ex = summary["execution"]
     lines.append(f"{summary['runs']} runs in {ex['elapsed']:.3g} s ({ex['executor']}, {ex['workers']} workers)"
                  + (f"; results: {table.out}" if table.out else ""))
