@@ -20,6 +20,7 @@ ROOT = DOCS.parent
 PAGES = ("cli-sweep.md", "cli-montecarlo.md")
 
 SWEEP = ["rover.wheel.diameter=0.6 m:1.2 m:4"]
+HEATMAP = ["terrain.segments.1.slope=8 deg:16 deg:9", "terrain.soil.0.friction_angle=30 deg:40 deg:6"]
 MONTECARLO = ["terrain.segments.1.slope=uniform(10 deg, 16 deg)",
               "terrain.soil.0.friction_angle=uniform(30 deg, 40 deg)"]
 MC_SAMPLES, MC_SEED = 200, 1
@@ -149,6 +150,8 @@ def draw_images() -> None:
         tm.sweep("apollo15-traverse", SWEEP, workers=1, out=Path(tmp) / "sweep")
         for metric in ("energy_per_distance", "mean_slip"):
             shutil.copy(Path(tmp) / "sweep" / f"{metric}.png", img / f"study-sweep-{metric}.png")
+        tm.sweep("slope-climb", HEATMAP, workers=1, out=Path(tmp) / "grid", metrics=["distance"])
+        shutil.copy(Path(tmp) / "grid" / "distance.png", img / "study-sweep-heatmap.png")
         tm.montecarlo("slope-climb", MONTECARLO, samples=MC_SAMPLES, seed=MC_SEED, design="lhs", metric="stuck",
                       workers=1, out=Path(tmp) / "mc")
         for name in ("histograms", "sensitivity"):

@@ -259,7 +259,7 @@ def test_generated_regions_of_the_study_pages_are_current(page):
     for name, body in regions.items():
         assert body == generators["GENERATORS"][name](), f"{page} region {name} is stale: " \
                                                           "run python docs/generators_study.py --write"
-    for image in ("study-sweep-energy_per_distance.png", "study-sweep-mean_slip.png",
+    for image in ("study-sweep-energy_per_distance.png", "study-sweep-mean_slip.png", "study-sweep-heatmap.png",
                   "study-montecarlo-histograms.png", "study-montecarlo-sensitivity.png"):
         assert (ROOT / "docs" / "img" / image).stat().st_size > 1000
 

@@ -37,6 +37,14 @@ def _floats(columns, metric):
                      for v in columns[column_title(metric, METRICS[metric])]])
 
 
+def _axis(key, values):
+    """A key's values and axis label as drawn: angles in degrees (the table keeps radians)."""
+    values = np.asarray(values, dtype=float)
+    if key.unit == "rad":
+        return np.degrees(values), f"{key.key} [deg]"
+    return values, key.column
+
+
 def sweep_plots(folder, keys, axes, columns, metrics, label="") -> list[str]:
     """A line plot (one key) or heat map (two keys) per metric, ``METRIC.png``; none for three or more keys."""
     if len(keys) > 2:
@@ -48,25 +56,26 @@ def sweep_plots(folder, keys, axes, columns, metrics, label="") -> list[str]:
         y = _floats(columns, metric)
         fig, ax = plt.subplots(figsize=(6.4, 4.4), layout="constrained")
         if len(keys) == 1:
-            x = np.asarray(axes[0])
+            x, xlabel = _axis(keys[0], axes[0])
             ax.plot(x, y, "o-", color="C0", label=metric)
             if stuck.any():
                 ax.plot(x[stuck], y[stuck], "x", color="C3", markersize=10, mew=2, label="stuck")
                 ax.legend()
-            ax.set_xlabel(keys[0].column)
+            ax.set_xlabel(xlabel)
             ax.set_ylabel(_label(metric))
             ax.grid(alpha=0.3)
         else:
             grid = y.reshape(len(axes[0]), len(axes[1]))
-            mesh = ax.pcolormesh(_edges(axes[1]), _edges(axes[0]), np.ma.masked_invalid(grid), shading="flat",
+            (rows, ylabel), (cols, xlabel) = _axis(keys[0], axes[0]), _axis(keys[1], axes[1])
+            mesh = ax.pcolormesh(_edges(cols), _edges(rows), np.ma.masked_invalid(grid), shading="flat",
                                  cmap="viridis")
             fig.colorbar(mesh, ax=ax, label=_label(metric))
-            for i, a in enumerate(axes[0]):
-                for j, b in enumerate(axes[1]):
+            for i, a in enumerate(rows):
+                for j, b in enumerate(cols):
                     if stuck.reshape(grid.shape)[i, j]:
                         ax.plot(b, a, "x", color="red", markersize=9, mew=2)
-            ax.set_xlabel(keys[1].column)
-            ax.set_ylabel(keys[0].column)
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(ylabel)
         ax.set_title(f"{label}: {metric}" + (" (x: stuck)" if stuck.any() and len(keys) == 2 else ""))
         name = f"{metric}.png"
         fig.savefig(folder / name, dpi=110)
