@@ -368,11 +368,11 @@ def test_ctrl_c_stops_the_workers_and_writes_nothing(tmp_path):
     import time
 
     out = tmp_path / "study"
-    command = [sys.executable, "-m", "terramech", "montecarlo", "apollo15-traverse", "--samples", "400", "--seed",
+    command = [sys.executable, "-m", "terramech", "montecarlo", "apollo15-traverse", "--samples", "3000", "--seed",
                "1", "--vary", "rover.mass=normal(697 kg, 30 kg)", "--workers", "2", "--out", str(out), "--quiet"]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                start_new_session=True)
-    time.sleep(8)  # the pool is up and running chunks (400 runs take far longer than this)
+    time.sleep(8)  # the pool is up and running chunks (3000 runs take a minute or more on two cores)
     os.killpg(process.pid, signal.SIGINT)  # Ctrl-C on a terminal: the whole foreground process group
     _, stderr = process.communicate(timeout=120)
     assert process.returncode == 130, stderr
