@@ -278,10 +278,14 @@ def _run_pool(chunks, base_toml, overrides_list, workers, store, results) -> int
 
 def _stop(pool):
     """Stop a pool at once (Ctrl-C, an error): cancel what is queued and end its workers."""
-    pool.shutdown(wait=False, cancel_futures=True)
-    for process in list((getattr(pool, "_processes", None) or {}).values()):  # no public way to end running workers
+    # no public way to end running workers; taken before shutdown, which forgets them
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    for process in processes:
         if process.is_alive():
             process.terminate()
+    for process in processes:
+        process.join(timeout=5)
+    pool.shutdown(wait=True, cancel_futures=True)  # the pool, broken now, releases its queues and locks
 
 
 def _client(scheduler):
