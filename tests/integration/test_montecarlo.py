@@ -376,8 +376,7 @@ def test_ctrl_c_stops_the_workers_and_writes_nothing(tmp_path):
     os.killpg(process.pid, signal.SIGINT)  # Ctrl-C on a terminal: the whole foreground process group
     _, stderr = process.communicate(timeout=120)
     assert process.returncode == 130, stderr
-    assert f"terramech montecarlo: interrupted; nothing written to {out}" in stderr.splitlines()
-    assert "Traceback" not in stderr
+    assert stderr.strip().splitlines() == [f"terramech montecarlo: interrupted; nothing written to {out}"]
     assert list(tmp_path.iterdir()) == []
     deadline = time.monotonic() + 20
     while True:  # no worker left behind in the group

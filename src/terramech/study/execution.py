@@ -134,10 +134,17 @@ def _set_threads(threads: int | None) -> int | None:
 
 
 def _init_worker():
-    """Pool worker start: Ctrl-C is the parent's to handle (it stops the pool); one numba thread."""
+    """Pool worker start: Ctrl-C is the parent's to handle (it stops the pool); one numba thread.
+
+    A worker starts no processes of its own; its default start method is set to fork so that
+    the lock numba's threading layer creates is an unnamed one, and a worker the parent ends
+    (Ctrl-C) leaves no named semaphore behind for the resource tracker to warn about.
+    """
+    import multiprocessing
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    multiprocessing.set_start_method("fork", force=True)
     _set_threads(1)
 
 
