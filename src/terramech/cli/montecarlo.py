@@ -16,7 +16,7 @@ def register(subparsers):
     parser = subparsers.add_parser(
         "montecarlo", help="Monte Carlo study: run a scenario over sampled inputs; probability of getting stuck",
         description="Run a scenario over inputs drawn from distributions (all drawn first, from the seed); "
-                    "report the probability of getting stuck with its 95 %% interval, percentiles of energy per "
+                    "report the probability of getting stuck with its 95 % interval, percentiles of energy per "
                     "distance and slip, and which input matters most.  Distributions: uniform(LOW, HIGH), "
                     "normal(MEAN, SD), truncnorm(MEAN, SD, LOW, HIGH), lognormal(MEDIAN, SIGMA), with units.",
         epilog='example: terramech montecarlo apollo15-traverse --samples 1000 --seed 1 '
