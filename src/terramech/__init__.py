@@ -15,6 +15,7 @@ from .rig import RigResult, rig
 from .run import run_batch, run_scenario
 from .sim.results import RunResult, load_result
 from .soil import SoilParameter, soil_presets
+from .study import montecarlo, sweep
 from .wheel import WheelParameter
 
 __version__ = "0.1.0"
@@ -37,11 +38,13 @@ __all__ = [
     "gradeability",
     "sim",
     "load_result",
+    "montecarlo",
     "plot_result",
     "rig",
     "run_batch",
     "run_scenario",
     "slip_ratio",
     "soil_presets",
+    "sweep",
     "__version__",
 ]
