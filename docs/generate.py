@@ -877,13 +877,16 @@ def figures(ws, images=IMAGES) -> list[Path]:
         raise RuntimeError(err)
     written.append(images / "wheel-slip-curves.png")
     for draw in PLUGIN_IMAGES:
-        written.append(draw())
+        drawn = draw()
+        written.extend(drawn if isinstance(drawn, (list, tuple)) else [drawn])
     return written
 
 
 FIGURES = ("run-dashboard.png", "run-profile.png", "slope-climb-dashboard.png", "soft-soil-profile.png",
            "downhill-brakes-dashboard.png", "wheel-slip-curves.png",
-           "rig-lrv.png", "gradeability-weak-motor.png")    # the last two drawn by docs/generators_rig.py
+           "rig-lrv.png", "gradeability-weak-motor.png",    # drawn by docs/generators_rig.py
+           "study-sweep-energy_per_distance.png", "study-sweep-mean_slip.png", "study-sweep-heatmap.png",
+           "study-montecarlo-histograms.png", "study-montecarlo-sensitivity.png")    # docs/generators_study.py
 
 
 # --------------------------------------------------------------------------- pages

@@ -139,7 +139,7 @@ def fill(text: str) -> str:
     return REGION.sub(lambda m: m.group(1) + GENERATORS[m.group("name")]() + m.group(4), text)
 
 
-def draw_images() -> None:
+def draw_images() -> list:
     """The pages' plots: the worked sweep's line plot and the worked study's histograms and sensitivity."""
     import shutil
 
@@ -156,6 +156,12 @@ def draw_images() -> None:
                       workers=1, out=Path(tmp) / "mc")
         for name in ("histograms", "sensitivity"):
             shutil.copy(Path(tmp) / "mc" / f"{name}.png", img / f"study-montecarlo-{name}.png")
+    return [img / name for name in IMAGE_NAMES]
+
+
+IMAGE_NAMES = ("study-sweep-energy_per_distance.png", "study-sweep-mean_slip.png", "study-sweep-heatmap.png",
+               "study-montecarlo-histograms.png", "study-montecarlo-sensitivity.png")
+IMAGES = (draw_images,)
 
 
 if __name__ == "__main__":

@@ -263,12 +263,17 @@ def test_csv_has_every_point_and_the_json_values(tmp_path, capsys):
 
 
 def test_plot_writes_a_png_headless(tmp_path, capsys):
+    def open_figures():
+        pyplot = sys.modules.get("matplotlib.pyplot")     # another test may have loaded it
+        return set(pyplot.get_fignums()) if pyplot is not None else set()
+
+    before = open_figures()
     path = tmp_path / "rig.png"
     assert main(["rig", "--load", "283.5 N", "--load", "450 N", "--plot", str(path)]) == 0
     out, _ = capsys.readouterr()
     assert f"plot: {path}" in out
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "matplotlib.pyplot" not in sys.modules   # drawn on the Agg canvas, no global backend
+    assert open_figures() == before      # drawn on its own Agg canvas: no pyplot figure left behind
 
 
 # ----------------------------------------------------------------------------- bad input

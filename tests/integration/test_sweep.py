@@ -135,8 +135,10 @@ def test_two_keys_give_the_full_grid_first_key_slowest_and_heat_maps(tmp_path):
 
 
 def test_integer_key_only_whole_values():
+    # the base scenario must be valid on its own: grousers 1 cm high need a grouser count there too
     table = tm.sweep("apollo15-traverse", ["rover.wheel.grouser_count=8:16:3"],
-                     overrides=[SHORT[1], 'rover.wheel.grouser_height="1 cm"'], workers=1)
+                     overrides=[SHORT[1], 'rover.wheel.grouser_height="1 cm"', "rover.wheel.grouser_count=8"],
+                     workers=1)
     assert table["rover.wheel.grouser_count [-]"] == [8, 12, 16]
     status, _, err = cli("sweep", "--vary", "rover.wheel.grouser_count=0:16:4", *SHORT)
     assert status == 2 and "whole number" in err and "--vary rover.wheel.grouser_count" in err
