@@ -22,7 +22,11 @@ MAX_WHEEL_LOAD = 1.0e10
 def check_normal_load(owner: str, normal_load):
     """``normal_load`` finite and at most MAX_WHEEL_LOAD (<= 0 is allowed: no contact), as float or array."""
     normal_load = check_finite(owner, "normal_load", normal_load, "N")
-    if np.size(normal_load) and np.max(normal_load) > MAX_WHEEL_LOAD:
+    if type(normal_load) is float:          # the scalar call's fast path (np.max costs a microsecond)
+        too_large = normal_load > MAX_WHEEL_LOAD
+    else:
+        too_large = np.size(normal_load) and np.max(normal_load) > MAX_WHEEL_LOAD
+    if too_large:
         check_range(owner, "normal_load", normal_load, "N", high=MAX_WHEEL_LOAD,
                     allowed=f"loads up to {MAX_WHEEL_LOAD:.0e} N",
                     hint="That is 10 000 times the load on a tyre of the largest mining trucks; check the unit "

@@ -147,6 +147,8 @@ def namespace(*values):
 
 def check_shapes(owner: str, **arrays) -> tuple:
     """The broadcast shape of the named arguments, or a ParameterError naming them and their shapes."""
+    if all(type(value) in (float, bool) or value is None for value in arrays.values()):
+        return ()                           # scalars broadcast with anything: the scalar call's fast path
     shapes = {name: np.shape(value) for name, value in arrays.items() if value is not None}
     try:
         return np.broadcast_shapes(*shapes.values())
