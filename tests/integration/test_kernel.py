@@ -174,6 +174,7 @@ def compare_along(model, settings, points=60, seen=None):
         close(ch[:, k.C_OMEGA], new.angular_speed[0], what=f"{where} angular_speed")
         close(cr[k.R_V], new.speed[0], scale=max(abs(new.speed[0]), 1e-3), what=f"{where} speed")
         close(cr[k.R_X], new.position[0], what=f"{where} position")
+        close(cr[k.R_PITCH], expected["pitch"][0], scale=1.0, what=f"{where} pitch")   # [rad]: 1e-12 of a radian
         close(cr[k.R_INTEGRAL], new.integral[0], scale=max(abs(new.integral[0]), 1e-3), what=f"{where} integral")
         close(cr[k.R_LONGITUDINAL], new.longitudinal_force[0], scale=model.weight[0], what=f"{where} longitudinal")
         assert cr[k.R_STOP_INDEX] == new.stop_index[0] and cr[k.R_STOP_TIMER] == pytest.approx(new.stop_timer[0])

@@ -370,7 +370,7 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
         fraction = ch[w, C_BRAKE] / brake_max if brake_max > 0.0 else 0.0
         coefficient = wp[b, w, W_ROLLING] + (wp[b, w, W_BRAKED_ROLLING] - wp[b, w, W_ROLLING]) * fraction
         leading_w[w] = a == na - 1 or a == 0
-        z, l, comp, bull, roll, total, h_ideal, most, safe, alpha, n_g = _wheel_forces(
+        z, l, comp, bull, roll, _total, h_ideal, most, safe, alpha, n_g = _wheel_forces(
             load, wp[b, w, W_DIAMETER], wp[b, w, W_WIDTH], coefficient, wp[b, w, W_GROUSERS],
             wp[b, w, W_GROUSER_HEIGHT], leading_w[w], soil[b, zone, S_KC], soil[b, zone, S_KPHI],
             soil[b, zone, S_N], soil[b, zone, S_C], soil[b, zone, S_PHI], soil[b, zone, S_GAMMA],
