@@ -315,7 +315,7 @@ def test_terrain_elevation_slope_and_zones():
     assert_allclose(terrain.elevation_at(np.array([-5.0, 50.0, 150.0, 250.0])), [0.0, 0.0, 5.0, 10.0], atol=1e-12)
     assert_allclose(terrain.slope_at(np.array([-5.0, 50.0, 100.0, 150.0, 250.0])),
                     [0.0, 0.0, math.atan(0.1), math.atan(0.1), math.atan(0.1)], rtol=1e-12)
-    assert terrain.zone_at(np.array([0.0, 149.9, 150.0, 300.0])).tolist() == [0, 0, 1, 1]
+    assert terrain.zone_at(np.array([-1.0, 0.0, 149.9, 150.0, 300.0])).tolist() == [0, 0, 0, 1, 1]
     assert terrain.soil_at(np.array([10.0, 160.0]))["k_phi"].tolist() == [soil.k_phi, loose.k_phi]
 
 

@@ -1,0 +1,130 @@
+"""The results files of a run, from a hand-made result: CSV text, summary.json, and reading them back.
+
+A BatchResult written by hand (two recorded steps of a two-wheeled rover, values chosen
+so that every formatting rule shows) stands in for a run, so each expected line is
+written out here.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+import terramech
+from terramech.sim import BatchResult, results
+from terramech.sim.simulation import ROVER_CHANNELS, WHEEL_CHANNELS
+
+ROVER_NAMES = ("time", "position", "elevation", "speed", "target_speed", "slope", "energy")
+WHEEL_NAMES = ("normal_load", "sinkage", "slip", "tractive_force", "resistance", "motor_torque", "brake_torque",
+               "angular_speed", "regime")
+
+
+def hand_result(rovers=1, rows=2):
+    """Rover channels: time 0.02 and 0.04 s, the rest 1.5e-07 (an exponent in %.10g) and 1/3 (10 digits).
+
+    Wheel channels of rover b, wheel w: 100 b + 10 w + step; regimes roll and spin.
+    """
+    ts = {}
+    for name in ROVER_NAMES:
+        ts[name] = np.tile(np.array([[1.5e-07], [1.0 / 3.0]])[:rows], (1, rovers))
+    ts["time"] = np.tile(np.array([[0.02], [0.04]])[:rows], (1, rovers))
+    for name in WHEEL_NAMES:
+        ts[name] = np.array([[[100.0 * b + 10.0 * w + k for w in range(2)] for b in range(rovers)]
+                             for k in range(rows)])
+    ts["regime"] = np.array([[[0, 3]] * rovers, [[3, 0]] * rovers][:rows], dtype=np.int8)
+    return BatchResult(names=["a"] * rovers, wheel_names=["axle1_1", "axle2_1"], termination=["completed"] * rovers,
+                       summary=[{"distance": 1.0}] * rovers, timeseries=ts, units={**ROVER_CHANNELS, **WHEEL_CHANNELS})
+
+
+def test_csv_text_of_a_hand_made_result():
+    text = results.timeseries_csv(hand_result())                  # the first rover unless told
+    lines = text.split("\n")
+    assert "\r" not in text and lines[-1] == ""                   # one "\n" per row, none else
+    header = lines[0].split(",")
+    assert header[:7] == ["time [s]", "position [m]", "elevation [m]", "speed [m/s]", "target_speed [m/s]",
+                          "slope [rad]", "energy [J]"]
+    assert header[7:10] == ["axle1_1.normal_load [N]", "axle1_1.sinkage [m]", "axle1_1.slip [-]"]
+    assert header[-1] == "axle2_1.regime [-]" and len(header) == 7 + 2 * 9
+    # %.10g: 1.5e-07 keeps its lower-case exponent, 1/3 gives ten significant digits
+    assert lines[1].split(",")[:3] == ["0.02", "1.5e-07", "1.5e-07"]
+    assert lines[2].split(",")[:3] == ["0.04", "0.3333333333", "0.3333333333"]
+    row = lines[1].split(",")
+    assert row[7] == "0" and row[7 + 9] == "10"                   # wheel 0 and 1 of rover 0, first step
+    assert row[7 + 8] == "roll" and row[-1] == "spin"             # regimes by name
+
+
+def test_csv_of_the_second_rover_of_a_batch():
+    text = results.timeseries_csv(hand_result(rovers=2), index=1)
+    assert text.split("\n")[2].split(",")[7] == "101"             # 100 b + 10 w + k, b = 1, w = 0, k = 1
+
+
+def test_csv_of_an_unrecorded_run_is_empty():
+    result = hand_result()
+    result.timeseries = {}
+    assert results.timeseries_csv(result) == ""
+
+
+def test_write_run_makes_the_parents_and_writes_the_summary(tmp_path):
+    out = tmp_path / "deep" / "er" / "run"
+    written, notes = results.write_run(out, {"distance": 1.0}, hand_result(), "x = 1\n", plots=False)
+    assert written == out and notes == []
+    document = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert document["distance"] == 1.0 and document["scenario"] == ""       # no scenario name given
+    assert document["wheels"] == ["axle1_1", "axle2_1"]
+    assert document["terramech_version"] == terramech.__version__
+    assert document["references"] == results.REFERENCES
+    assert (out / "config.toml").read_text(encoding="utf-8") == "x = 1\n"
+    assert sorted(p.name for p in out.iterdir()) == ["config.toml", "summary.json", "timeseries.csv"]
+    # an ordinary directory, as the umask makes it (mkdtemp's would be private, 0o700)
+    umask = os.umask(0)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o7777 == 0o777 & ~umask
+
+
+def test_write_run_draws_the_plots_unless_told_not_to(tmp_path):
+    pytest.importorskip("matplotlib")
+    from terramech.run import run_scenario
+
+    outcome = run_scenario("apollo15-traverse", ['simulation.time_limit="0.4 s"', 'simulation.time_step="20 ms"'])
+    out = tmp_path / "run"
+    results.write_run(out, outcome["summary"], outcome["result"], "", scenario_name="demo")
+    assert (out / "dashboard.png").stat().st_size > 0 and (out / "profile.png").stat().st_size > 0
+    assert json.loads((out / "summary.json").read_text(encoding="utf-8"))["scenario"] == "demo"
+
+
+def test_load_result_reads_back_what_was_written(tmp_path):
+    out = tmp_path / "run"
+    results.write_run(out, {"distance": 1.0}, hand_result(), "[scenario]\nname = \"x\"\n", plots=False)
+    loaded = terramech.load_result(out)
+    assert loaded.config == {"scenario": {"name": "x"}}
+    assert loaded.units["speed"] == "m/s" and loaded.units["axle2_1.normal_load"] == "N"
+    assert loaded.units["axle1_1.slip"] == "-"
+    np.testing.assert_array_equal(loaded["time"], [0.02, 0.04])
+    np.testing.assert_array_equal(loaded["axle2_1.normal_load"], [10.0, 11.0])
+    assert loaded["axle1_1.regime"].tolist() == ["roll", "spin"]
+
+
+def test_load_result_of_a_header_only_csv_has_every_column_empty(tmp_path):
+    out = tmp_path / "run"
+    results.write_run(out, {"distance": 1.0}, hand_result(), "", plots=False)
+    header = (out / "timeseries.csv").read_text(encoding="utf-8").split("\n")[0]
+    (out / "timeseries.csv").write_text(header + "\n", encoding="utf-8")
+    loaded = terramech.load_result(out)
+    assert len(loaded.timeseries) == 7 + 2 * 9
+    assert all(column.size == 0 for column in loaded.timeseries.values())
+    assert loaded.units["energy"] == "J"
+
+
+@pytest.mark.parametrize("csv", ["empty", "missing"])
+def test_load_result_without_timeseries(tmp_path, csv):
+    out = tmp_path / "run"
+    results.write_run(out, {"distance": 1.0}, hand_result(), "", plots=False)
+    if csv == "empty":
+        (out / "timeseries.csv").write_text("", encoding="utf-8")
+    else:
+        (out / "timeseries.csv").unlink()
+    loaded = terramech.load_result(out)
+    assert loaded.timeseries == {} and loaded.units == {} and loaded.summary["distance"] == 1.0
