@@ -8,8 +8,10 @@ module and overall and lists the surviving mutants.  Run it from the repository 
     python benchmarks/mutation/run_mutation.py sim results     # some of the scopes
     python benchmarks/mutation/run_mutation.py --report        # the figures of the last run again
 
-Scopes: ``sim`` (terramech.sim, Python code), ``results`` (sim/results.py), ``config``
-(config.build only), ``cli`` (terramech.cli).  The numba kernel (sim/kernel.py) is
+Scopes: one module of terramech.sim (``control``, ``dynamics``, ``simulation``,
+``terrain``, ``torques``, ``vehicle``; ``sim`` for all six), ``results`` (sim/results.py),
+``config`` (config.build and config.batch_model only), ``cli-run`` (cli/run.py), ``cli``
+(terramech.cli); ``all`` is sim, results, config and cli.  The numba kernel (sim/kernel.py) is
 never mutated: mutmut replaces every function by a trampoline that picks the mutant
 at call time, and compiled @njit code cannot call such a Python function.  To mutate the
 kernel's logic, another tool has to run it with NUMBA_DISABLE_JIT=1.  sim/plots.py is
@@ -36,13 +38,15 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 
 # mutmut names a mutant module.function__mutmut_N (methods: module.xǁClassǁmethod__mutmut_N)
+SIM_MODULES = ("control", "dynamics", "simulation", "terrain", "torques", "vehicle")
 SCOPES = {
-    "sim": ["terramech.sim.control.*", "terramech.sim.dynamics.*", "terramech.sim.simulation.*",
-            "terramech.sim.terrain.*", "terramech.sim.torques.*", "terramech.sim.vehicle.*"],
+    **{module: [f"terramech.sim.{module}.*"] for module in SIM_MODULES},
     "results": ["terramech.sim.results.*"],
     "config": ["terramech.config.x_build__mutmut_*", "terramech.config.x_batch_model__mutmut_*"],
+    "cli-run": ["terramech.cli.run.*"],
     "cli": ["terramech.cli.*"],
 }
+GROUPS = {"sim": list(SIM_MODULES), "all": [*SIM_MODULES, "results", "config", "cli"]}
 # modules of terramech.sim that are not mutated (see the module docstring)
 NOT_MUTATED = ("terramech.sim.kernel.", "terramech.sim.plots.")
 
@@ -105,15 +109,16 @@ def report(scopes, elapsed=None):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scopes", nargs="*", metavar="SCOPE",
-                        help=f"what to mutate: {', '.join(SCOPES)} (default: all)")
+                        help=f"what to mutate: {', '.join(SCOPES)}, or the groups sim (its six modules) "
+                             "and all (default)")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 2, help="mutants tested at once")
     parser.add_argument("--fresh", action="store_true", help="delete ./mutants (earlier results) first")
     parser.add_argument("--report", action="store_true", help="only print the figures of the last run")
     args = parser.parse_args(argv)
-    scopes = args.scopes or list(SCOPES)
+    scopes = [scope for name in (args.scopes or ["all"]) for scope in GROUPS.get(name, [name])]
     unknown = [s for s in scopes if s not in SCOPES]
     if unknown:
-        parser.error(f"unknown scope {unknown[0]!r}; choose from {', '.join(SCOPES)}")
+        parser.error(f"unknown scope {unknown[0]!r}; choose from {', '.join([*GROUPS, *SCOPES])}")
     try:
         import mutmut as _  # noqa: F401
     except ImportError:

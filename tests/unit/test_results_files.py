@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 
 import numpy as np
 import pytest
@@ -128,3 +129,22 @@ def test_load_result_without_timeseries(tmp_path, csv):
         (out / "timeseries.csv").unlink()
     loaded = terramech.load_result(out)
     assert loaded.timeseries == {} and loaded.units == {} and loaded.summary["distance"] == 1.0
+
+
+def test_write_run_draws_both_plots_of_the_chosen_rover_with_the_terrain(tmp_path, monkeypatch):
+    calls = []
+    monkeypatch.setattr("terramech.sim.plots.plot_dashboard",
+                        lambda result, index, path: calls.append(("dashboard", index, path.name)))
+    monkeypatch.setattr("terramech.sim.plots.plot_profile",
+                        lambda result, index, path, terrain: calls.append(("profile", index, path.name, terrain)))
+    result = hand_result(rovers=2)
+    result.terrain = "the terrain"
+    results.write_run(tmp_path / "run", {"distance": 1.0}, result, "", index=1)
+    assert calls == [("dashboard", 1, "dashboard.png"), ("profile", 1, "profile.png", "the terrain")]
+
+
+def test_write_run_without_matplotlib_says_how_to_get_the_plots(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "terramech.sim.plots", None)     # import fails as without matplotlib
+    out, notes = results.write_run(tmp_path / "run", {"distance": 1.0}, hand_result(), "")
+    assert notes == ['plots skipped: matplotlib is not installed (pip install "terramech[plot]")']
+    assert (out / "summary.json").is_file() and not (out / "dashboard.png").exists()
