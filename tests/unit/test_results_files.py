@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import os
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -148,3 +149,28 @@ def test_write_run_without_matplotlib_says_how_to_get_the_plots(tmp_path, monkey
     out, notes = results.write_run(tmp_path / "run", {"distance": 1.0}, hand_result(), "")
     assert notes == ['plots skipped: matplotlib is not installed (pip install "terramech[plot]")']
     assert (out / "summary.json").is_file() and not (out / "dashboard.png").exists()
+
+
+def test_summary_json_is_indented_and_refuses_nan(tmp_path):
+    out = tmp_path / "run"
+    results.write_run(out, {"distance": 1.0}, hand_result(), "", plots=False)
+    assert (out / "summary.json").read_text(encoding="utf-8").startswith('{\n  "distance": 1.0,\n  "scenario": ""')
+    # NaN is not JSON: refused, and nothing is left behind
+    with pytest.raises(ValueError):
+        results.write_run(tmp_path / "nan", {"distance": float("nan")}, hand_result(), "", plots=False)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+def test_replacing_a_result_parks_the_old_one_beside_it(tmp_path, monkeypatch):
+    out = tmp_path / "run"
+    results.write_run(out, {"distance": 1.0}, hand_result(), "", plots=False)
+    moves = []
+    real_replace = os.replace
+    monkeypatch.setattr(os, "replace", lambda src, dst: (moves.append((Path(src), Path(dst))), real_replace(src, dst)))
+    results.write_run(out, {"distance": 2.0}, hand_result(), "", plots=False)
+    # first the old result to a hidden placeholder in the same directory (a rename, not a copy), then the new in
+    (old_src, old_dst), (new_src, new_dst) = moves
+    assert old_src == out and old_dst.parent == tmp_path and old_dst.name.startswith(".run.old-")
+    assert new_src.parent == tmp_path and new_src.name.startswith(".run.partial-") and new_dst == out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+    assert json.loads((out / "summary.json").read_text(encoding="utf-8"))["distance"] == 2.0
