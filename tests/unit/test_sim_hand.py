@@ -463,3 +463,89 @@ def test_safe_load_exceeded_counts_wheel_steps():
                                    SpeedProfile((0.0,), (3.0,)))
     result = simulate(model, SimulationSettings(time_step=0.02, time_limit=0.2))
     assert result.summary[0]["safe_load_exceeded"] == 4 * 10    # 4 wheels x 10 steps
+
+
+# --------------------------------------------------------------------------- controller and stops, step by step
+# (these call terramech.sim.control's step functions directly; their signatures are the simulator's internals)
+
+
+def pi(speed, target, integral=0.0, kp=300.0, ki=100.0, hold=0.05, stall=(152.0, 0.0), available=(200.0, 0.0),
+       brake=(150.0, 150.0)):
+    from terramech.sim.control import control
+
+    row = lambda values: np.array([values], dtype=float)                        # noqa: E731
+    demand, brake_torque, rate = control(np.array([speed]), np.array([target]), np.array([integral]),
+                                         np.array([kp]), np.array([ki]), np.array([hold]), row(stall),
+                                         row(available), row(brake))
+    return demand[0].tolist(), brake_torque[0].tolist(), float(rate[0])
+
+
+def test_pi_drive_clipped_to_the_stall_torque():
+    # e = 1.5 - 1 = 0.5, u = 300 * 0.5 + 100 * 0.2 = 170 N m: the driven wheel gets its 152 N m stall torque,
+    # the undriven one (stall 0) nothing; below the 200 N m available the integrator runs at e = 0.5 m/s
+    assert pi(1.0, 1.5, 0.2) == ([152.0, 0.0], [0.0, 0.0], 0.5)
+
+
+def test_pi_integrator_stops_at_the_torque_line():
+    # u = 170 >= 100 N m available on the driven wheel (the undriven one does not count): anti-windup holds I
+    assert pi(1.0, 1.5, 0.2, available=(100.0, 0.0)) == ([152.0, 0.0], [0.0, 0.0], 0.0)
+    # exactly at the line: u = 200 * 0.5 = 100 N m = available, saturated too
+    assert pi(1.0, 1.5, kp=200.0, ki=0.0, available=(100.0, 0.0))[2] == 0.0
+    # a negative error never winds the integrator against the line
+    assert pi(1.5, 1.0, available=(0.0, 0.0), brake=(400.0, 400.0))[2] == -0.5
+
+
+def test_pi_brakes_when_too_fast():
+    # e = 1 - 2 = -1, u = -300 N m: brakes give 150 N m, saturated, so the integrator holds
+    assert pi(2.0, 1.0) == ([0.0, 0.0], [150.0, 150.0], 0.0)
+    # with 400 N m brakes u = -300 is within reach: brake 300 N m and the integrator runs at e = -1
+    assert pi(2.0, 1.0, brake=(400.0, 400.0)) == ([0.0, 0.0], [300.0, 300.0], -1.0)
+    # exactly at the brake limit: -u = 150 * 1 = 150 N m, saturated
+    assert pi(2.0, 1.0, kp=150.0, ki=0.0)[2] == 0.0
+
+
+def test_parking_brake_below_hold_speed_with_a_zero_target():
+    # target 0, 0.04 m/s < 0.05 m/s: full brakes, no drive, whatever the PI says (u = -12 N m)
+    assert pi(0.04, 0.0)[:2] == ([0.0, 0.0], [150.0, 150.0])
+    assert pi(0.0, 0.0)[:2] == ([0.0, 0.0], [150.0, 150.0])        # at rest: u = 0, still parked
+    assert pi(-0.04, 0.0)[:2] == ([0.0, 0.0], [150.0, 150.0])      # rolling back slowly too
+    # at exactly 0.05 m/s the PI brakes as usual: u = 300 * -0.05 = -15 N m
+    demand, brake, _ = pi(0.05, 0.0)
+    assert demand == [0.0, 0.0] and brake == pytest.approx([15.0, 15.0], rel=1e-12)   # rounding of 300 * 0.05
+    # a positive target does not park however slow: u = 300 * 1 = 300 N m, clipped to the stall torque
+    assert pi(0.0, 1.0)[:2] == ([152.0, 0.0], [0.0, 0.0])
+
+
+def stops(position, speed, index=0, timer=0.0, dt=0.25, hold=0.05,
+          profile=SpeedProfile((0.0,), (2.0,), ((30.0, 1.0), (80.0, 0.5)))):
+    from terramech.sim.control import stop_logic
+
+    stopping, next_index, next_timer = stop_logic(profile, np.array([position]), np.array([speed]),
+                                                  np.array([index]), np.array([timer]), np.array([hold]), dt)
+    return bool(stopping[0]), int(next_index[0]), float(next_timer[0])
+
+
+def test_stop_begins_at_its_position():
+    assert stops(29.99, 2.0) == (False, 0, 0.0)
+    assert stops(30.0, 2.0) == (True, 0, 0.0)           # from its position on, told to stop; still too fast
+    assert stops(30.5, 0.05) == (True, 0, 0.0)          # at hold_speed exactly: not yet held
+
+
+def test_stop_holds_for_its_duration_then_moves_on_to_the_next():
+    # dt = 0.25 s (exact in binary), 1 s stop: held for the steps ending at 0.25, 0.5, 0.75 s, done at 1 s
+    state, history = (0, 0.0), []
+    for _ in range(4):
+        stopping, index, timer = stops(30.4, 0.0, *state)
+        history.append((stopping, index, timer))
+        state = (index, timer)
+    assert history == [(True, 0, 0.25), (True, 0, 0.5), (True, 0, 0.75), (False, 1, 0.0)]
+    # the next stop is at 80 m, 0.5 s
+    assert stops(50.0, 0.0, 1) == (False, 1, 0.0)
+    assert stops(80.0, 0.0, 1) == (True, 1, 0.25)
+    assert stops(80.0, 0.0, 1, 0.25) == (False, 2, 0.0)
+    assert stops(500.0, 0.0, 2) == (False, 2, 0.0)      # no stops left
+
+
+def test_a_stop_of_no_duration_is_passed_at_once():
+    profile = SpeedProfile((0.0,), (2.0,), ((30.0, 0.0),))
+    assert stops(30.0, 2.0, profile=profile) == (False, 1, 0.0)
