@@ -174,3 +174,21 @@ def test_replacing_a_result_parks_the_old_one_beside_it(tmp_path, monkeypatch):
     assert new_src.parent == tmp_path and new_src.name.startswith(".run.partial-") and new_dst == out
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
     assert json.loads((out / "summary.json").read_text(encoding="utf-8"))["distance"] == 2.0
+
+
+@pytest.mark.parametrize("names, listed", [
+    (["a.txt"], "a.txt"),
+    (["a.txt", "b.txt", "c.txt"], "a.txt, b.txt, c.txt"),
+    (["a.txt", "b.txt", "c.txt", "d.txt"], "a.txt, b.txt, c.txt, ..."),      # the first three, sorted
+])
+def test_an_existing_directory_that_is_not_a_result_is_refused_naming_what_it_holds(tmp_path, names, listed):
+    out = tmp_path / "project"
+    out.mkdir()
+    for name in reversed(names):
+        (out / name).write_text("keep", encoding="utf-8")
+    (out / "summary.json").write_text("{}", encoding="utf-8")                # result files do not count
+    with pytest.raises(terramech.TerramechError) as error:
+        results.check_replaceable(out)
+    assert str(error.value) == (f"{out} exists and is not a terramech result (it holds {listed}); "
+                                "choose another results directory")
+    assert sorted(p.name for p in out.iterdir()) == sorted([*names, "summary.json"])   # untouched
