@@ -549,3 +549,28 @@ def test_stop_holds_for_its_duration_then_moves_on_to_the_next():
 def test_a_stop_of_no_duration_is_passed_at_once():
     profile = SpeedProfile((0.0,), (2.0,), ((30.0, 0.0),))
     assert stops(30.0, 2.0, profile=profile) == (False, 1, 0.0)
+
+
+def test_pi_saturation_counts_driven_wheels_only_however_weak():
+    # a 0.5 N m drive is a drive: u = 0.6 * 0.5 = 0.3 N m is below its 0.5 N m line, so not saturated (the
+    # other wheel's 0.2 N m line alone does not stop the integrator)
+    assert pi(1.0, 1.5, kp=0.6, ki=0.0, stall=(0.5, 152.0), available=(0.5, 0.2))[2] == 0.5
+    # no driven wheel at all: nothing to wind up against, the integrator holds even with u < 0
+    # (u = 300 * 0.5 - 100 * 5 = -350 N m)
+    assert pi(1.0, 1.5, -5.0, stall=(0.0, 0.0), available=(0.0, 0.0))[2] == 0.0
+
+
+def test_pi_of_a_batch_is_rover_by_rover():
+    from terramech.sim.control import control
+
+    # rover 0 as in the first PI test but saturated (u = 170 >= 100 available), rover 1 not (u = 170 < 200)
+    demand, brake, rate = control(np.array([1.0, 1.0]), np.array([1.5, 1.5]), np.array([0.2, 0.2]),
+                                  np.array([300.0, 300.0]), np.array([100.0, 100.0]), np.array([0.05, 0.05]),
+                                  np.full((2, 2), 152.0), np.array([[100.0, 100.0], [200.0, 200.0]]),
+                                  np.full((2, 2), 150.0))
+    assert rate.tolist() == [0.0, 0.5] and demand.tolist() == [[152.0, 152.0]] * 2 and brake.max() == 0.0
+    # braking: rover 0 at its brake limit (u = -300, 150 N m brakes), rover 1 within it (400 N m brakes)
+    demand, brake, rate = control(np.array([2.0, 2.0]), np.array([1.0, 1.0]), np.zeros(2), np.full(2, 300.0),
+                                  np.full(2, 100.0), np.full(2, 0.05), np.full((2, 2), 152.0),
+                                  np.full((2, 2), 152.0), np.array([[150.0, 150.0], [400.0, 400.0]]))
+    assert rate.tolist() == [0.0, -1.0] and brake.tolist() == [[150.0, 150.0], [300.0, 300.0]]
