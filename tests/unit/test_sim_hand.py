@@ -35,6 +35,11 @@ from terramech.sim import (
 from terramech.sim.control import available_torque
 
 W = 697.0 * 1.62                     # 1129.14 N
+
+
+def exact(message):
+    """A pattern for pytest.raises(match=...) that matches the whole message and nothing more."""
+    return f"^{re.escape(message)}$"
 LRV_OFFSETS = np.array([-1.143, 1.147])
 
 
@@ -124,7 +129,7 @@ def test_torque_speed_line():
 ])
 def test_drive_refuses_values_out_of_range(kwargs, message):
     values = dict(motor_torque=1.9, gear_ratio=80.0, max_motor_speed=1047.2, efficiency=0.75) | kwargs
-    with pytest.raises(tm.ParameterError, match=re.escape(message)) as error:
+    with pytest.raises(tm.ParameterError, match=exact(message)) as error:
         Drive(**values)
     assert error.value.field == next(iter(kwargs))
 
@@ -164,7 +169,7 @@ def test_rover_sorts_axles_and_names_wheels_front_first():
 ])
 def test_rover_refuses_values_out_of_range(kwargs, message):
     values = dict(mass=697.0, com_position=1.143, com_height=0.55, axles=lrv_axles(), gravity=1.62) | kwargs
-    with pytest.raises(tm.ParameterError, match=re.escape(message)) as error:
+    with pytest.raises(tm.ParameterError, match=exact(message)) as error:
         Rover(**values)
     assert error.value.field == next(iter(kwargs))
 
@@ -181,7 +186,7 @@ def test_rover_needs_two_axles_at_distinct_positions():
     with pytest.raises(tm.ParameterError, match="^Rover needs at least two axles$") as error:
         Rover(mass=697.0, com_position=0.0, com_height=0.55, axles=(rear,), gravity=1.62)
     assert error.value.field == "axles"
-    with pytest.raises(tm.ParameterError, match=re.escape("Rover axles must be at distinct positions "
+    with pytest.raises(tm.ParameterError, match=exact("Rover axles must be at distinct positions "
                                                           "(got [0.0, 0.0])")) as error:
         Rover(mass=697.0, com_position=0.0, com_height=0.55, axles=(rear, rear), gravity=1.62)
     assert error.value.field == "axles"
@@ -196,7 +201,7 @@ def test_rover_needs_two_axles_at_distinct_positions():
 ])
 def test_axle_refuses_values_out_of_range(kwargs, message):
     values = dict(position=0.0, wheel=lrv_wheel(), inertia=0.6, drive=None, brake_torque=150.0) | kwargs
-    with pytest.raises(tm.ParameterError, match=re.escape(message)) as error:
+    with pytest.raises(tm.ParameterError, match=exact(message)) as error:
         Axle(**values)
     assert error.value.field == next(iter(kwargs))
 
@@ -265,11 +270,16 @@ def test_speed_profile_stops_as_arrays_with_a_sentinel():
 @pytest.mark.parametrize("distance, speed, stops, message, field", [
     ((1.0,), (2.0,), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
      "target_speed"),
-    ((0.0, 10.0, 5.0), (1.0, 2.0, 3.0), (), "SpeedProfile distances must start at 0 m", "target_speed"),
-    ((0.0, 10.0, 10.0), (1.0, 2.0, 3.0), (), "SpeedProfile distances must start at 0 m", "target_speed"),
-    ((0.0, 10.0), (1.0,), (), "SpeedProfile distances must start at 0 m", "target_speed"),
-    ((), (), (), "SpeedProfile distances must start at 0 m", "target_speed"),
-    (((0.0,),), ((1.0,),), (), "SpeedProfile distances must start at 0 m", "target_speed"),
+    ((0.0, 10.0, 5.0), (1.0, 2.0, 3.0), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
+     "target_speed"),
+    ((0.0, 10.0, 10.0), (1.0, 2.0, 3.0), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
+     "target_speed"),
+    ((0.0, 10.0), (1.0,), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
+     "target_speed"),
+    ((), (), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
+     "target_speed"),
+    (((0.0,),), ((1.0,),), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
+     "target_speed"),
     ((0.0,), (-1.0,), (), "SpeedProfile.speed = -1.0 m/s is outside [0.0, inf).", "speed"),
     ((0.0,), (1.0,), ((50.0, 1.0), (20.0, 1.0)), "SpeedProfile stops must be in order of position", "stops"),
     ((0.0,), (1.0,), ((-5.0, 1.0),), "SpeedProfile.stops.position = -5.0 m is outside [0.0, inf).",
@@ -278,7 +288,7 @@ def test_speed_profile_stops_as_arrays_with_a_sentinel():
      "stops.duration"),
 ])
 def test_speed_profile_refuses_a_bad_profile(distance, speed, stops, message, field):
-    with pytest.raises(tm.ParameterError, match=re.escape(message)) as error:
+    with pytest.raises(tm.ParameterError, match=exact(message)) as error:
         SpeedProfile(distance, speed, stops)
     assert error.value.field == field
 
@@ -294,7 +304,7 @@ def test_speed_profile_accepts_a_stop_at_the_start_and_no_hold():
     (dict(kp=1.0, ki=1.0, hold_speed=-0.1), "Controller.hold_speed = -0.1 m/s is outside [0.0, inf)."),
 ])
 def test_controller_refuses_negative_gains(kwargs, message):
-    with pytest.raises(tm.ParameterError, match=re.escape(message)):
+    with pytest.raises(tm.ParameterError, match=exact(message)):
         Controller(**kwargs)
 
 
@@ -322,15 +332,20 @@ def test_terrain_elevation_slope_and_zones():
 @pytest.mark.parametrize("distance, elevation, starts, message, field", [
     ([0.0], [0.0], [0.0], "Terrain needs at least two profile points with one elevation each", "profile"),
     ([0.0, 1.0], [0.0], [0.0], "Terrain needs at least two profile points with one elevation each", "profile"),
-    ([[0.0, 1.0]], [[0.0, 1.0]], [0.0], "Terrain needs at least two profile points", "profile"),
+    ([[0.0, 1.0]], [[0.0, 1.0]], [0.0], "Terrain needs at least two profile points with one elevation each",
+     "profile"),
     ([1.0, 2.0], [0.0, 0.0], [0.0], "Terrain profile distances must start at 0 m and increase strictly "
      "(got [1.0, 2.0])", "profile"),
-    ([0.0, 2.0, 2.0], [0.0, 0.0, 0.0], [0.0], "increase strictly (got [0.0, 2.0, 2.0])", "profile"),
-    ([0.0, math.inf], [0.0, 0.0], [0.0], "increase strictly", "profile"),
-    ([0.0, 1.0], [0.0, math.nan], [0.0], "increase strictly", "profile"),
+    ([0.0, 2.0, 2.0], [0.0, 0.0, 0.0], [0.0], "Terrain profile distances must start at 0 m and increase strictly "
+     "(got [0.0, 2.0, 2.0])", "profile"),
+    ([0.0, math.inf], [0.0, 0.0], [0.0], "Terrain profile distances must start at 0 m and increase strictly "
+     "(got [0.0, inf])", "profile"),
+    ([0.0, 1.0], [0.0, math.nan], [0.0], "Terrain profile distances must start at 0 m and increase strictly "
+     "(got [0.0, 1.0])", "profile"),
     ([0.0, 10.0], [0.0, 20.0], [0.0], "Terrain profile has a segment steeper than 60 deg; "
      "the quasi-static load model is not meant for walls", "profile"),
-    ([0.0, 10.0], [0.0, -17.33], [0.0], "steeper than 60 deg", "profile"),    # atan(1.733) = 60.01 deg
+    ([0.0, 10.0], [0.0, -17.33], [0.0], "Terrain profile has a segment steeper than 60 deg; "
+     "the quasi-static load model is not meant for walls", "profile"),     # atan(1.733) = 60.01 deg
     ([0.0, 10.0], [0.0, 0.0], [], "Terrain needs at least one soil zone", "soil"),
     ([0.0, 10.0], [0.0, 0.0], [0.0, 0.0], "Soil zones must start at 0 m and increase strictly (got [0.0, 0.0])",
      "soil"),
@@ -338,7 +353,7 @@ def test_terrain_elevation_slope_and_zones():
 ])
 def test_terrain_refuses_a_bad_path(distance, elevation, starts, message, field):
     soil = tm.SoilParameter.from_preset("lunar-white-paper")
-    with pytest.raises(tm.ParameterError, match=re.escape(message)) as error:
+    with pytest.raises(tm.ParameterError, match=exact(message)) as error:
         Terrain(distance, elevation, [SoilZone(s, soil) for s in starts])
     assert error.value.field == field
 
@@ -491,6 +506,9 @@ def test_pi_integrator_stops_at_the_torque_line():
     assert pi(1.0, 1.5, 0.2, available=(100.0, 0.0)) == ([152.0, 0.0], [0.0, 0.0], 0.0)
     # exactly at the line: u = 200 * 0.5 = 100 N m = available, saturated too
     assert pi(1.0, 1.5, kp=200.0, ki=0.0, available=(100.0, 0.0))[2] == 0.0
+    # a positive error unwinds a negative integrator even while the brakes are at their limit
+    # (u = 300 * 0.5 - 100 * 10 = -850 N m)
+    assert pi(1.0, 1.5, -10.0) == ([0.0, 0.0], [150.0, 150.0], 0.5)
     # a negative error never winds the integrator against the line
     assert pi(1.5, 1.0, available=(0.0, 0.0), brake=(400.0, 400.0))[2] == -0.5
 
