@@ -296,6 +296,8 @@ def test_speed_profile_refuses_a_bad_profile(distance, speed, stops, message, fi
 def test_speed_profile_accepts_a_stop_at_the_start_and_no_hold():
     profile = SpeedProfile((0.0,), (0.0,), ((0.0, 0.0), (0.0, 5.0)))
     assert profile.stop_position.tolist() == [0.0, 0.0, math.inf]
+    # points may be as close as the user likes, as long as they increase
+    assert SpeedProfile((0.0, 0.5, 0.75), (1.0, 2.0, 0.5)).at(0.6) == 2.0
 
 
 @pytest.mark.parametrize("kwargs, message", [
