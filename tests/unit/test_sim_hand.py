@@ -594,3 +594,24 @@ def test_pi_of_a_batch_is_rover_by_rover():
                                   np.full(2, 100.0), np.full(2, 0.05), np.full((2, 2), 152.0),
                                   np.full((2, 2), 152.0), np.array([[150.0, 150.0], [400.0, 400.0]]))
     assert rate.tolist() == [0.0, -1.0] and brake.tolist() == [[150.0, 150.0], [300.0, 300.0]]
+
+
+def test_regimes_of_a_batch_rover_by_rover():
+    # two rovers of four wheels (r = 1 m, flat, no brake), motor torque = demand in each:
+    # rover 0: motors 30 N m > traction 20 N m, net 4 x 30 = 120 > resistance 4 x 5 = 20 N m: slip
+    # rover 1: motors 10 N m < traction 20 N m, net 40 < resistance 4 x 15 = 60 N m: stall (at rest),
+    #          roll when it is moving (steady motion decides, see terramech.sim.torques)
+    motor = np.array([[30.0] * 4, [10.0] * 4])
+    t = TorqueBalance.collect(np.ones((2, 4)), motor, motor, np.full((2, 4), 20.0),
+                              np.array([[5.0] * 4, [15.0] * 4]), np.ones((2, 4)), np.ones(2), np.zeros(2),
+                              np.zeros((2, 4)))
+    names = lambda codes: [[REGIMES[c] for c in row] for row in codes]         # noqa: E731
+    assert names(t.regime()) == [["slip"] * 4, ["stall"] * 4]                  # at rest unless told
+    assert names(t.regime(np.array([False, False]))) == [["slip"] * 4, ["stall"] * 4]
+    assert names(t.regime(np.array([False, True]))) == [["slip"] * 4, ["roll"] * 4]
+    # rover 0 with too little motor for its resistance (net 4 x 30 = 120 < 4 x 40 = 160 N m): spin
+    t = TorqueBalance.collect(np.ones((2, 4)), motor, motor, np.full((2, 4), 20.0),
+                              np.array([[40.0] * 4, [15.0] * 4]), np.ones((2, 4)), np.ones(2), np.zeros(2),
+                              np.zeros((2, 4)))
+    assert names(t.regime(np.array([False, False]))) == [["spin"] * 4, ["stall"] * 4]
+    assert names(t.regime(np.array([True, False]))) == [["slip"] * 4, ["stall"] * 4]
