@@ -615,3 +615,25 @@ def test_regimes_of_a_batch_rover_by_rover():
                               np.zeros((2, 4)))
     assert names(t.regime(np.array([False, False]))) == [["spin"] * 4, ["stall"] * 4]
     assert names(t.regime(np.array([True, False]))) == [["slip"] * 4, ["stall"] * 4]
+
+
+def test_classify_defaults_to_at_rest_and_is_strict_about_traction():
+    from terramech.sim import classify
+
+    assert REGIMES[int(classify(10.0, 20.0, 3.0, 5.0))] == "stall"          # not moving unless told
+    # T_motor = T_traction is not over the traction: roll (propelling) rather than slip
+    assert REGIMES[int(classify(20.0, 20.0, 15.0, 5.0))] == "roll"
+
+
+def test_gravity_share_of_a_batch_by_each_rovers_own_load():
+    # rover 0: 1129.14 N on 6 deg, loads 300 / 100 / 100 / 100 N (share 0.5, 1/6, 1/6, 1/6):
+    #   0.409 * 118.027 * 0.5 = 24.1365 N m and 0.409 * 118.027 / 6 = 8.0455 N m
+    # rover 1: a 0.4 N model on the same slope, loads 0.1 N each (a quarter): 0.409 * 0.4 * 0.104528 / 4
+    #   = 0.0042752 N m (tiny loads are loads too)
+    theta = math.radians(6.0)
+    load = np.array([[300.0, 100.0, 100.0, 100.0], [0.1, 0.1, 0.1, 0.1]])
+    zeros = np.zeros((2, 4))
+    t = TorqueBalance.collect(np.full((2, 4), 0.409), zeros, zeros, zeros, zeros, load, np.array([W, 0.4]),
+                              np.array([theta, theta]), zeros)
+    assert_allclose(t.gravity[0], [24.1365, 8.0455, 8.0455, 8.0455], rtol=1e-4)       # literals to 5-6 figures
+    assert_allclose(t.gravity[1], [0.0042752] * 4, rtol=1e-4)
