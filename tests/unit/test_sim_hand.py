@@ -637,3 +637,29 @@ def test_gravity_share_of_a_batch_by_each_rovers_own_load():
                               np.array([theta, theta]), zeros)
     assert_allclose(t.gravity[0], [24.1365, 8.0455, 8.0455, 8.0455], rtol=1e-4)       # literals to 5-6 figures
     assert_allclose(t.gravity[1], [0.0042752] * 4, rtol=1e-4)
+
+
+def test_loads_of_a_batch_of_different_rovers():
+    # rover 0: the LRV level (offsets -1.143 / 1.147 m): N_f = 1.143 * 1129.14 / 2.29 = 563.584 N, N_r = 565.556 N
+    # rover 1: 1000 N on axles at -1 and +1 m pulling F = 2000 N with h = 1 m: M = -2000 N m would need
+    #          N_f = 500 - 1000 = -500 N, so the front lifts off and the rear carries all 1000 N
+    # rover 2: 900 N on three axles at -1, 0, 1 m with k = 1, 2, 1, F = 100 N, h = 1 m:
+    #          heave = 900 / 4 = 225, pitch = -100 / 2 = -50 -> N = 275, 450, 175 N
+    offsets = np.array([[-1.143, 1.147, 1.147], [-1.0, 1.0, 1.0], [-1.0, 0.0, 1.0]])
+    stiffness = np.array([[1.0, 1.0, 0.0], [1.0, 1.0, 0.0], [1.0, 2.0, 1.0]])
+    # (three "axles" each; the first two rovers' third axle has no stiffness and so carries nothing)
+    got = normal_loads(np.array([W, 1000.0, 900.0]), np.zeros(3), np.array([0.0, 2000.0, 100.0]), offsets,
+                       stiffness, np.array([0.55, 1.0, 1.0]), np.array([1, 1, 1]))
+    assert_allclose(got[0], [565.5556, 563.5844, 0.0], rtol=1e-6, atol=1e-9)     # literals to 7 figures
+    assert_allclose(got[1], [1000.0, 0.0, 0.0], atol=1e-9)                        # rounding of exact arithmetic
+    assert_allclose(got[2], [275.0, 450.0, 175.0], rtol=1e-12)
+
+
+def test_rover_on_three_axles_accepts_its_centre_of_mass_anywhere_in_the_wheelbase():
+    wheel = lrv_wheel()
+    axles = tuple(Axle(position=p, wheel=wheel, inertia=0.6, drive=None, brake_torque=0.0) for p in (3.0, 1.0, 0.0))
+    assert Rover(mass=900.0, com_position=2.0, com_height=0.6, axles=axles, gravity=1.62).com_position == 2.0
+    with pytest.raises(tm.ParameterError, match=exact("Rover.com_position = 3.5 m is outside the wheelbase "
+                                                      "[0.0, 3.0] m")) as error:
+        Rover(mass=900.0, com_position=3.5, com_height=0.6, axles=axles, gravity=1.62)
+    assert error.value.field == "com_position" and error.value.value == 3.5
