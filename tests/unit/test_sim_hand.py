@@ -35,6 +35,11 @@ from terramech.sim import (
 from terramech.sim.control import available_torque
 
 W = 697.0 * 1.62                     # 1129.14 N
+
+
+def exact(message):
+    """A pattern for pytest.raises(match=...) that matches the whole message and nothing more."""
+    return f"^{re.escape(message)}$"
 LRV_OFFSETS = np.array([-1.143, 1.147])
 
 
@@ -124,7 +129,7 @@ def test_torque_speed_line():
 ])
 def test_drive_refuses_values_out_of_range(kwargs, message):
     values = dict(motor_torque=1.9, gear_ratio=80.0, max_motor_speed=1047.2, efficiency=0.75) | kwargs
-    with pytest.raises(tm.ParameterError, match=re.escape(message)) as error:
+    with pytest.raises(tm.ParameterError, match=exact(message)) as error:
         Drive(**values)
     assert error.value.field == next(iter(kwargs))
 
@@ -164,7 +169,7 @@ def test_rover_sorts_axles_and_names_wheels_front_first():
 ])
 def test_rover_refuses_values_out_of_range(kwargs, message):
     values = dict(mass=697.0, com_position=1.143, com_height=0.55, axles=lrv_axles(), gravity=1.62) | kwargs
-    with pytest.raises(tm.ParameterError, match=re.escape(message)) as error:
+    with pytest.raises(tm.ParameterError, match=exact(message)) as error:
         Rover(**values)
     assert error.value.field == next(iter(kwargs))
 
@@ -181,7 +186,7 @@ def test_rover_needs_two_axles_at_distinct_positions():
     with pytest.raises(tm.ParameterError, match="^Rover needs at least two axles$") as error:
         Rover(mass=697.0, com_position=0.0, com_height=0.55, axles=(rear,), gravity=1.62)
     assert error.value.field == "axles"
-    with pytest.raises(tm.ParameterError, match=re.escape("Rover axles must be at distinct positions "
+    with pytest.raises(tm.ParameterError, match=exact("Rover axles must be at distinct positions "
                                                           "(got [0.0, 0.0])")) as error:
         Rover(mass=697.0, com_position=0.0, com_height=0.55, axles=(rear, rear), gravity=1.62)
     assert error.value.field == "axles"
@@ -196,7 +201,7 @@ def test_rover_needs_two_axles_at_distinct_positions():
 ])
 def test_axle_refuses_values_out_of_range(kwargs, message):
     values = dict(position=0.0, wheel=lrv_wheel(), inertia=0.6, drive=None, brake_torque=150.0) | kwargs
-    with pytest.raises(tm.ParameterError, match=re.escape(message)) as error:
+    with pytest.raises(tm.ParameterError, match=exact(message)) as error:
         Axle(**values)
     assert error.value.field == next(iter(kwargs))
 
@@ -269,11 +274,16 @@ def test_speed_profile_stops_as_arrays_with_a_sentinel():
 @pytest.mark.parametrize("distance, speed, stops, message, field", [
     ((1.0,), (2.0,), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
      "target_speed"),
-    ((0.0, 10.0, 5.0), (1.0, 2.0, 3.0), (), "SpeedProfile distances must start at 0 m", "target_speed"),
-    ((0.0, 10.0, 10.0), (1.0, 2.0, 3.0), (), "SpeedProfile distances must start at 0 m", "target_speed"),
-    ((0.0, 10.0), (1.0,), (), "SpeedProfile distances must start at 0 m", "target_speed"),
-    ((), (), (), "SpeedProfile distances must start at 0 m", "target_speed"),
-    (((0.0,),), ((1.0,),), (), "SpeedProfile distances must start at 0 m", "target_speed"),
+    ((0.0, 10.0, 5.0), (1.0, 2.0, 3.0), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
+     "target_speed"),
+    ((0.0, 10.0, 10.0), (1.0, 2.0, 3.0), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
+     "target_speed"),
+    ((0.0, 10.0), (1.0,), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
+     "target_speed"),
+    ((), (), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
+     "target_speed"),
+    (((0.0,),), ((1.0,),), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
+     "target_speed"),
     ((0.0,), (-1.0,), (), "SpeedProfile.speed = -1.0 m/s is outside [0.0, inf).", "speed"),
     ((0.0,), (1.0,), ((50.0, 1.0), (20.0, 1.0)), "SpeedProfile stops must be in order of position", "stops"),
     ((0.0,), (1.0,), ((-5.0, 1.0),), "SpeedProfile.stops.position = -5.0 m is outside [0.0, inf).",
@@ -282,7 +292,7 @@ def test_speed_profile_stops_as_arrays_with_a_sentinel():
      "stops.duration"),
 ])
 def test_speed_profile_refuses_a_bad_profile(distance, speed, stops, message, field):
-    with pytest.raises(tm.ParameterError, match=re.escape(message)) as error:
+    with pytest.raises(tm.ParameterError, match=exact(message)) as error:
         SpeedProfile(distance, speed, stops)
     assert error.value.field == field
 
@@ -290,6 +300,8 @@ def test_speed_profile_refuses_a_bad_profile(distance, speed, stops, message, fi
 def test_speed_profile_accepts_a_stop_at_the_start_and_no_hold():
     profile = SpeedProfile((0.0,), (0.0,), ((0.0, 0.0), (0.0, 5.0)))
     assert profile.stop_position.tolist() == [0.0, 0.0, math.inf]
+    # points may be as close as the user likes, as long as they increase
+    assert SpeedProfile((0.0, 0.5, 0.75), (1.0, 2.0, 0.5)).at(0.6) == 2.0
 
 
 @pytest.mark.parametrize("kwargs, message", [
@@ -298,7 +310,7 @@ def test_speed_profile_accepts_a_stop_at_the_start_and_no_hold():
     (dict(kp=1.0, ki=1.0, hold_speed=-0.1), "Controller.hold_speed = -0.1 m/s is outside [0.0, inf)."),
 ])
 def test_controller_refuses_negative_gains(kwargs, message):
-    with pytest.raises(tm.ParameterError, match=re.escape(message)):
+    with pytest.raises(tm.ParameterError, match=exact(message)):
         Controller(**kwargs)
 
 
@@ -319,22 +331,27 @@ def test_terrain_elevation_slope_and_zones():
     assert_allclose(terrain.elevation_at(np.array([-5.0, 50.0, 150.0, 250.0])), [0.0, 0.0, 5.0, 10.0], atol=1e-12)
     assert_allclose(terrain.slope_at(np.array([-5.0, 50.0, 100.0, 150.0, 250.0])),
                     [0.0, 0.0, math.atan(0.1), math.atan(0.1), math.atan(0.1)], rtol=1e-12)
-    assert terrain.zone_at(np.array([0.0, 149.9, 150.0, 300.0])).tolist() == [0, 0, 1, 1]
+    assert terrain.zone_at(np.array([-1.0, 0.0, 149.9, 150.0, 300.0])).tolist() == [0, 0, 0, 1, 1]
     assert terrain.soil_at(np.array([10.0, 160.0]))["k_phi"].tolist() == [soil.k_phi, loose.k_phi]
 
 
 @pytest.mark.parametrize("distance, elevation, starts, message, field", [
     ([0.0], [0.0], [0.0], "Terrain needs at least two profile points with one elevation each", "profile"),
     ([0.0, 1.0], [0.0], [0.0], "Terrain needs at least two profile points with one elevation each", "profile"),
-    ([[0.0, 1.0]], [[0.0, 1.0]], [0.0], "Terrain needs at least two profile points", "profile"),
+    ([[0.0, 1.0]], [[0.0, 1.0]], [0.0], "Terrain needs at least two profile points with one elevation each",
+     "profile"),
     ([1.0, 2.0], [0.0, 0.0], [0.0], "Terrain profile distances must start at 0 m and increase strictly "
      "(got [1.0, 2.0])", "profile"),
-    ([0.0, 2.0, 2.0], [0.0, 0.0, 0.0], [0.0], "increase strictly (got [0.0, 2.0, 2.0])", "profile"),
-    ([0.0, math.inf], [0.0, 0.0], [0.0], "increase strictly", "profile"),
-    ([0.0, 1.0], [0.0, math.nan], [0.0], "increase strictly", "profile"),
+    ([0.0, 2.0, 2.0], [0.0, 0.0, 0.0], [0.0], "Terrain profile distances must start at 0 m and increase strictly "
+     "(got [0.0, 2.0, 2.0])", "profile"),
+    ([0.0, math.inf], [0.0, 0.0], [0.0], "Terrain profile distances must start at 0 m and increase strictly "
+     "(got [0.0, inf])", "profile"),
+    ([0.0, 1.0], [0.0, math.nan], [0.0], "Terrain profile distances must start at 0 m and increase strictly "
+     "(got [0.0, 1.0])", "profile"),
     ([0.0, 10.0], [0.0, 20.0], [0.0], "Terrain profile has a segment steeper than 60 deg; "
      "the quasi-static load model is not meant for walls", "profile"),
-    ([0.0, 10.0], [0.0, -17.33], [0.0], "steeper than 60 deg", "profile"),    # atan(1.733) = 60.01 deg
+    ([0.0, 10.0], [0.0, -17.33], [0.0], "Terrain profile has a segment steeper than 60 deg; "
+     "the quasi-static load model is not meant for walls", "profile"),     # atan(1.733) = 60.01 deg
     ([0.0, 10.0], [0.0, 0.0], [], "Terrain needs at least one soil zone", "soil"),
     ([0.0, 10.0], [0.0, 0.0], [0.0, 0.0], "Soil zones must start at 0 m and increase strictly (got [0.0, 0.0])",
      "soil"),
@@ -342,7 +359,7 @@ def test_terrain_elevation_slope_and_zones():
 ])
 def test_terrain_refuses_a_bad_path(distance, elevation, starts, message, field):
     soil = tm.SoilParameter.from_preset("lunar-white-paper")
-    with pytest.raises(tm.ParameterError, match=re.escape(message)) as error:
+    with pytest.raises(tm.ParameterError, match=exact(message)) as error:
         Terrain(distance, elevation, [SoilZone(s, soil) for s in starts])
     assert error.value.field == field
 
@@ -470,3 +487,186 @@ def test_safe_load_exceeded_counts_wheel_steps():
                                    SpeedProfile((0.0,), (3.0,)))
     result = simulate(model, SimulationSettings(time_step=0.02, time_limit=0.2))
     assert result.summary[0]["safe_load_exceeded"] == 4 * 10    # 4 wheels x 10 steps
+
+
+# --------------------------------------------------------------------------- controller and stops, step by step
+# (these call terramech.sim.control's step functions directly; their signatures are the simulator's internals)
+
+
+def pi(speed, target, integral=0.0, kp=300.0, ki=100.0, hold=0.05, stall=(152.0, 0.0), available=(200.0, 0.0),
+       brake=(150.0, 150.0)):
+    from terramech.sim.control import control
+
+    row = lambda values: np.array([values], dtype=float)                        # noqa: E731
+    demand, brake_torque, rate = control(np.array([speed]), np.array([target]), np.array([integral]),
+                                         np.array([kp]), np.array([ki]), np.array([hold]), row(stall),
+                                         row(available), row(brake))
+    return demand[0].tolist(), brake_torque[0].tolist(), float(rate[0])
+
+
+def test_pi_drive_clipped_to_the_stall_torque():
+    # e = 1.5 - 1 = 0.5, u = 300 * 0.5 + 100 * 0.2 = 170 N m: the driven wheel gets its 152 N m stall torque,
+    # the undriven one (stall 0) nothing; below the 200 N m available the integrator runs at e = 0.5 m/s
+    assert pi(1.0, 1.5, 0.2) == ([152.0, 0.0], [0.0, 0.0], 0.5)
+
+
+def test_pi_integrator_stops_at_the_torque_line():
+    # u = 170 >= 100 N m available on the driven wheel (the undriven one does not count): anti-windup holds I
+    assert pi(1.0, 1.5, 0.2, available=(100.0, 0.0)) == ([152.0, 0.0], [0.0, 0.0], 0.0)
+    # exactly at the line: u = 200 * 0.5 = 100 N m = available, saturated too
+    assert pi(1.0, 1.5, kp=200.0, ki=0.0, available=(100.0, 0.0))[2] == 0.0
+    # a positive error unwinds a negative integrator even while the brakes are at their limit
+    # (u = 300 * 0.5 - 100 * 10 = -850 N m)
+    assert pi(1.0, 1.5, -10.0) == ([0.0, 0.0], [150.0, 150.0], 0.5)
+    # a negative error never winds the integrator against the line
+    assert pi(1.5, 1.0, available=(0.0, 0.0), brake=(400.0, 400.0))[2] == -0.5
+
+
+def test_pi_brakes_when_too_fast():
+    # e = 1 - 2 = -1, u = -300 N m: brakes give 150 N m, saturated, so the integrator holds
+    assert pi(2.0, 1.0) == ([0.0, 0.0], [150.0, 150.0], 0.0)
+    # with 400 N m brakes u = -300 is within reach: brake 300 N m and the integrator runs at e = -1
+    assert pi(2.0, 1.0, brake=(400.0, 400.0)) == ([0.0, 0.0], [300.0, 300.0], -1.0)
+    # exactly at the brake limit: -u = 150 * 1 = 150 N m, saturated
+    assert pi(2.0, 1.0, kp=150.0, ki=0.0)[2] == 0.0
+
+
+def test_parking_brake_below_hold_speed_with_a_zero_target():
+    # target 0, 0.04 m/s < 0.05 m/s: full brakes, no drive, whatever the PI says (u = -12 N m)
+    assert pi(0.04, 0.0)[:2] == ([0.0, 0.0], [150.0, 150.0])
+    assert pi(0.0, 0.0)[:2] == ([0.0, 0.0], [150.0, 150.0])        # at rest: u = 0, still parked
+    assert pi(-0.04, 0.0)[:2] == ([0.0, 0.0], [150.0, 150.0])      # rolling back slowly too
+    # at exactly 0.05 m/s the PI brakes as usual: u = 300 * -0.05 = -15 N m
+    demand, brake, _ = pi(0.05, 0.0)
+    assert demand == [0.0, 0.0] and brake == pytest.approx([15.0, 15.0], rel=1e-12)   # rounding of 300 * 0.05
+    # a positive target does not park however slow: u = 300 * 1 = 300 N m, clipped to the stall torque
+    assert pi(0.0, 1.0)[:2] == ([152.0, 0.0], [0.0, 0.0])
+
+
+def stops(position, speed, index=0, timer=0.0, dt=0.25, hold=0.05,
+          profile=SpeedProfile((0.0,), (2.0,), ((30.0, 1.0), (80.0, 0.5)))):
+    from terramech.sim.control import stop_logic
+
+    stopping, next_index, next_timer = stop_logic(profile, np.array([position]), np.array([speed]),
+                                                  np.array([index]), np.array([timer]), np.array([hold]), dt)
+    return bool(stopping[0]), int(next_index[0]), float(next_timer[0])
+
+
+def test_stop_begins_at_its_position():
+    assert stops(29.99, 2.0) == (False, 0, 0.0)
+    assert stops(30.0, 2.0) == (True, 0, 0.0)           # from its position on, told to stop; still too fast
+    assert stops(30.5, 0.05) == (True, 0, 0.0)          # at hold_speed exactly: not yet held
+
+
+def test_stop_holds_for_its_duration_then_moves_on_to_the_next():
+    # dt = 0.25 s (exact in binary), 1 s stop: held for the steps ending at 0.25, 0.5, 0.75 s, done at 1 s
+    state, history = (0, 0.0), []
+    for _ in range(4):
+        stopping, index, timer = stops(30.4, 0.0, *state)
+        history.append((stopping, index, timer))
+        state = (index, timer)
+    assert history == [(True, 0, 0.25), (True, 0, 0.5), (True, 0, 0.75), (False, 1, 0.0)]
+    # the next stop is at 80 m, 0.5 s
+    assert stops(50.0, 0.0, 1) == (False, 1, 0.0)
+    assert stops(80.0, 0.0, 1) == (True, 1, 0.25)
+    assert stops(80.0, 0.0, 1, 0.25) == (False, 2, 0.0)
+    assert stops(500.0, 0.0, 2) == (False, 2, 0.0)      # no stops left
+
+
+def test_a_stop_of_no_duration_is_passed_at_once():
+    profile = SpeedProfile((0.0,), (2.0,), ((30.0, 0.0),))
+    assert stops(30.0, 2.0, profile=profile) == (False, 1, 0.0)
+
+
+def test_pi_saturation_counts_driven_wheels_only_however_weak():
+    # a 0.5 N m drive is a drive: u = 0.6 * 0.5 = 0.3 N m is below its 0.5 N m line, so not saturated (the
+    # other wheel's 0.2 N m line alone does not stop the integrator)
+    assert pi(1.0, 1.5, kp=0.6, ki=0.0, stall=(0.5, 152.0), available=(0.5, 0.2))[2] == 0.5
+    # no driven wheel at all: nothing to wind up against, the integrator holds even with u < 0
+    # (u = 300 * 0.5 - 100 * 5 = -350 N m)
+    assert pi(1.0, 1.5, -5.0, stall=(0.0, 0.0), available=(0.0, 0.0))[2] == 0.0
+
+
+def test_pi_of_a_batch_is_rover_by_rover():
+    from terramech.sim.control import control
+
+    # rover 0 as in the first PI test but saturated (u = 170 >= 100 available), rover 1 not (u = 170 < 200)
+    demand, brake, rate = control(np.array([1.0, 1.0]), np.array([1.5, 1.5]), np.array([0.2, 0.2]),
+                                  np.array([300.0, 300.0]), np.array([100.0, 100.0]), np.array([0.05, 0.05]),
+                                  np.full((2, 2), 152.0), np.array([[100.0, 100.0], [200.0, 200.0]]),
+                                  np.full((2, 2), 150.0))
+    assert rate.tolist() == [0.0, 0.5] and demand.tolist() == [[152.0, 152.0]] * 2 and brake.max() == 0.0
+    # braking: rover 0 at its brake limit (u = -300, 150 N m brakes), rover 1 within it (400 N m brakes)
+    demand, brake, rate = control(np.array([2.0, 2.0]), np.array([1.0, 1.0]), np.zeros(2), np.full(2, 300.0),
+                                  np.full(2, 100.0), np.full(2, 0.05), np.full((2, 2), 152.0),
+                                  np.full((2, 2), 152.0), np.array([[150.0, 150.0], [400.0, 400.0]]))
+    assert rate.tolist() == [0.0, -1.0] and brake.tolist() == [[150.0, 150.0], [300.0, 300.0]]
+
+
+def test_regimes_of_a_batch_rover_by_rover():
+    # two rovers of four wheels (r = 1 m, flat, no brake), motor torque = demand in each:
+    # rover 0: motors 30 N m > traction 20 N m, net 4 x 30 = 120 > resistance 4 x 5 = 20 N m: slip
+    # rover 1: motors 10 N m < traction 20 N m, net 40 < resistance 4 x 15 = 60 N m: stall (at rest),
+    #          roll when it is moving (steady motion decides, see terramech.sim.torques)
+    motor = np.array([[30.0] * 4, [10.0] * 4])
+    t = TorqueBalance.collect(np.ones((2, 4)), motor, motor, np.full((2, 4), 20.0),
+                              np.array([[5.0] * 4, [15.0] * 4]), np.ones((2, 4)), np.ones(2), np.zeros(2),
+                              np.zeros((2, 4)))
+    names = lambda codes: [[REGIMES[c] for c in row] for row in codes]         # noqa: E731
+    assert names(t.regime()) == [["slip"] * 4, ["stall"] * 4]                  # at rest unless told
+    assert names(t.regime(np.array([False, False]))) == [["slip"] * 4, ["stall"] * 4]
+    assert names(t.regime(np.array([False, True]))) == [["slip"] * 4, ["roll"] * 4]
+    # rover 0 with too little motor for its resistance (net 4 x 30 = 120 < 4 x 40 = 160 N m): spin
+    t = TorqueBalance.collect(np.ones((2, 4)), motor, motor, np.full((2, 4), 20.0),
+                              np.array([[40.0] * 4, [15.0] * 4]), np.ones((2, 4)), np.ones(2), np.zeros(2),
+                              np.zeros((2, 4)))
+    assert names(t.regime(np.array([False, False]))) == [["spin"] * 4, ["stall"] * 4]
+    assert names(t.regime(np.array([True, False]))) == [["slip"] * 4, ["stall"] * 4]
+
+
+def test_classify_defaults_to_at_rest_and_is_strict_about_traction():
+    from terramech.sim import classify
+
+    assert REGIMES[int(classify(10.0, 20.0, 3.0, 5.0))] == "stall"          # not moving unless told
+    # T_motor = T_traction is not over the traction: roll (propelling) rather than slip
+    assert REGIMES[int(classify(20.0, 20.0, 15.0, 5.0))] == "roll"
+
+
+def test_gravity_share_of_a_batch_by_each_rovers_own_load():
+    # rover 0: 1129.14 N on 6 deg, loads 300 / 100 / 100 / 100 N (share 0.5, 1/6, 1/6, 1/6):
+    #   0.409 * 118.027 * 0.5 = 24.1365 N m and 0.409 * 118.027 / 6 = 8.0455 N m
+    # rover 1: a 0.4 N model on the same slope, loads 0.1 N each (a quarter): 0.409 * 0.4 * 0.104528 / 4
+    #   = 0.0042752 N m (tiny loads are loads too)
+    theta = math.radians(6.0)
+    load = np.array([[300.0, 100.0, 100.0, 100.0], [0.1, 0.1, 0.1, 0.1]])
+    zeros = np.zeros((2, 4))
+    t = TorqueBalance.collect(np.full((2, 4), 0.409), zeros, zeros, zeros, zeros, load, np.array([W, 0.4]),
+                              np.array([theta, theta]), zeros)
+    assert_allclose(t.gravity[0], [24.1365, 8.0455, 8.0455, 8.0455], rtol=1e-4)       # literals to 5-6 figures
+    assert_allclose(t.gravity[1], [0.0042752] * 4, rtol=1e-4)
+
+
+def test_loads_of_a_batch_of_different_rovers():
+    # rover 0: the LRV level (offsets -1.143 / 1.147 m): N_f = 1.143 * 1129.14 / 2.29 = 563.584 N, N_r = 565.556 N
+    # rover 1: 1000 N on axles at -1 and +1 m pulling F = 2000 N with h = 1 m: M = -2000 N m would need
+    #          N_f = 500 - 1000 = -500 N, so the front lifts off and the rear carries all 1000 N
+    # rover 2: 900 N on three axles at -1, 0, 1 m with k = 1, 2, 1, F = 100 N, h = 1 m:
+    #          heave = 900 / 4 = 225, pitch = -100 / 2 = -50 -> N = 275, 450, 175 N
+    offsets = np.array([[-1.143, 1.147, 1.147], [-1.0, 1.0, 1.0], [-1.0, 0.0, 1.0]])
+    stiffness = np.array([[1.0, 1.0, 0.0], [1.0, 1.0, 0.0], [1.0, 2.0, 1.0]])
+    # (three "axles" each; the first two rovers' third axle has no stiffness and so carries nothing)
+    got = normal_loads(np.array([W, 1000.0, 900.0]), np.zeros(3), np.array([0.0, 2000.0, 100.0]), offsets,
+                       stiffness, np.array([0.55, 1.0, 1.0]), np.array([1, 1, 1]))
+    assert_allclose(got[0], [565.5556, 563.5844, 0.0], rtol=1e-6, atol=1e-9)     # literals to 7 figures
+    assert_allclose(got[1], [1000.0, 0.0, 0.0], atol=1e-9)                        # rounding of exact arithmetic
+    assert_allclose(got[2], [275.0, 450.0, 175.0], rtol=1e-12)
+
+
+def test_rover_on_three_axles_accepts_its_centre_of_mass_anywhere_in_the_wheelbase():
+    wheel = lrv_wheel()
+    axles = tuple(Axle(position=p, wheel=wheel, inertia=0.6, drive=None, brake_torque=0.0) for p in (3.0, 1.0, 0.0))
+    assert Rover(mass=900.0, com_position=2.0, com_height=0.6, axles=axles, gravity=1.62).com_position == 2.0
+    with pytest.raises(tm.ParameterError, match=exact("Rover.com_position = 3.5 m is outside the wheelbase "
+                                                      "[0.0, 3.0] m")) as error:
+        Rover(mass=900.0, com_position=3.5, com_height=0.6, axles=axles, gravity=1.62)
+    assert error.value.field == "com_position" and error.value.value == 3.5
