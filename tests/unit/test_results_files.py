@@ -16,7 +16,9 @@ import numpy as np
 import pytest
 
 import terramech
+from terramech.config import load_scenario, resolved_toml
 from terramech.sim import BatchResult, results
+from terramech.sim.batch import summary_dict
 from terramech.sim.simulation import ROVER_CHANNELS, WHEEL_CHANNELS
 
 ROVER_NAMES = ("time", "position", "elevation", "speed", "target_speed", "slope", "energy")
@@ -38,7 +40,17 @@ def hand_result(rovers=1, rows=2):
                              for k in range(rows)])
     ts["regime"] = np.array([[[0, 3]] * rovers, [[3, 0]] * rovers][:rows], dtype=np.int8)
     return BatchResult(names=["a"] * rovers, wheel_names=["axle1_1", "axle2_1"], termination=["completed"] * rovers,
-                       summary=[{"distance": 1.0}] * rovers, timeseries=ts, units={**ROVER_CHANNELS, **WHEEL_CHANNELS})
+                       summary=[SUMMARY] * rovers, timeseries=ts, units={**ROVER_CHANNELS, **WHEEL_CHANNELS})
+
+
+# the resolved config of the default scenario (load_result checks it parses as a scenario)
+CONFIG = resolved_toml(load_scenario("apollo15-traverse")[0])
+# a complete summary (load_result checks every key), built as the simulator builds one: 1 m in 0.04 s
+SUMMARY = summary_dict(termination="completed", distance=1.0, duration=0.04, battery=100.0, motor=75.0,
+                       losses={"slip": 10.0, "compaction": 20.0, "bulldozing": 30.0, "rolling": 10.0, "brake": 0.0},
+                       max_sinkage=0.01, slip_sum=0.4, wheel_steps=4.0, regime_steps=[2.0, 0.0, 0.0, 2.0],
+                       overloaded=0, stuck_position=None, final_speed=1.0, kinetic=5.0, potential=0.0,
+                       motor_limited=0.0, driven_steps=4.0, capped=0, iterations=6.0, steps=2.0)
 
 
 def test_csv_text_of_a_hand_made_result():
@@ -92,16 +104,17 @@ def test_write_run_draws_the_plots_unless_told_not_to(tmp_path):
 
     outcome = run_scenario("apollo15-traverse", ['simulation.time_limit="0.4 s"', 'simulation.time_step="20 ms"'])
     out = tmp_path / "run"
-    results.write_run(out, outcome["summary"], outcome["result"], "", scenario_name="demo")
+    results.write_run(out, outcome["summary"], outcome["result"], resolved_toml(outcome["config"]),
+                      scenario_name="demo")
     assert (out / "dashboard.png").stat().st_size > 0 and (out / "profile.png").stat().st_size > 0
     assert json.loads((out / "summary.json").read_text(encoding="utf-8"))["scenario"] == "demo"
 
 
 def test_load_result_reads_back_what_was_written(tmp_path):
     out = tmp_path / "run"
-    results.write_run(out, {"distance": 1.0}, hand_result(), "[scenario]\nname = \"x\"\n", plots=False)
+    results.write_run(out, SUMMARY, hand_result(), CONFIG, plots=False)
     loaded = terramech.load_result(out)
-    assert loaded.config == {"scenario": {"name": "x"}}
+    assert loaded.config["scenario"]["name"] == "apollo15-traverse" and loaded.summary["distance"] == 1.0
     assert loaded.units["speed"] == "m/s" and loaded.units["axle2_1.normal_load"] == "N"
     assert loaded.units["axle1_1.slip"] == "-"
     np.testing.assert_array_equal(loaded["time"], [0.02, 0.04])
@@ -109,27 +122,20 @@ def test_load_result_reads_back_what_was_written(tmp_path):
     assert loaded["axle1_1.regime"].tolist() == ["roll", "spin"]
 
 
-def test_load_result_of_a_header_only_csv_has_every_column_empty(tmp_path):
+@pytest.mark.parametrize("csv", ["header only", "empty", "missing"])
+def test_load_result_refuses_a_result_without_its_rows(tmp_path, csv):
+    # a run records at least its first step: a timeseries without rows is a damaged result
     out = tmp_path / "run"
-    results.write_run(out, {"distance": 1.0}, hand_result(), "", plots=False)
+    results.write_run(out, SUMMARY, hand_result(), CONFIG, plots=False)
     header = (out / "timeseries.csv").read_text(encoding="utf-8").split("\n")[0]
-    (out / "timeseries.csv").write_text(header + "\n", encoding="utf-8")
-    loaded = terramech.load_result(out)
-    assert len(loaded.timeseries) == 7 + 2 * 9
-    assert all(column.size == 0 for column in loaded.timeseries.values())
-    assert loaded.units["energy"] == "J"
-
-
-@pytest.mark.parametrize("csv", ["empty", "missing"])
-def test_load_result_without_timeseries(tmp_path, csv):
-    out = tmp_path / "run"
-    results.write_run(out, {"distance": 1.0}, hand_result(), "", plots=False)
-    if csv == "empty":
+    if csv == "header only":
+        (out / "timeseries.csv").write_text(header + "\n", encoding="utf-8")
+    elif csv == "empty":
         (out / "timeseries.csv").write_text("", encoding="utf-8")
     else:
         (out / "timeseries.csv").unlink()
-    loaded = terramech.load_result(out)
-    assert loaded.timeseries == {} and loaded.units == {} and loaded.summary["distance"] == 1.0
+    with pytest.raises(terramech.TerramechError, match="timeseries.csv"):
+        terramech.load_result(out)
 
 
 def test_write_run_draws_both_plots_of_the_chosen_rover_with_the_terrain(tmp_path, monkeypatch):

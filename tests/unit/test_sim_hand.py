@@ -604,32 +604,28 @@ def test_pi_of_a_batch_is_rover_by_rover():
 
 
 def test_regimes_of_a_batch_rover_by_rover():
-    # two rovers of four wheels (r = 1 m, flat, no brake), motor torque = demand in each:
-    # rover 0: motors 30 N m > traction 20 N m, net 4 x 30 = 120 > resistance 4 x 5 = 20 N m: slip
-    # rover 1: motors 10 N m < traction 20 N m, net 40 < resistance 4 x 15 = 60 N m: stall (at rest),
-    #          roll when it is moving (steady motion decides, see terramech.sim.torques)
+    # two rovers of four wheels (r = 1 m, flat, no brake), applied motor torque 30 and 10 N m, traction 20 N m:
+    # rover 0 overpowers the soil (30 > 20): slip where it is propelled, spin where not;
+    # rover 1 does not (10 < 20): roll where it is propelled, stall where not (decision D19)
     motor = np.array([[30.0] * 4, [10.0] * 4])
     t = TorqueBalance.collect(np.ones((2, 4)), motor, motor, np.full((2, 4), 20.0),
                               np.array([[5.0] * 4, [15.0] * 4]), np.ones((2, 4)), np.ones(2), np.zeros(2),
                               np.zeros((2, 4)))
     names = lambda codes: [[REGIMES[c] for c in row] for row in codes]         # noqa: E731
-    assert names(t.regime()) == [["slip"] * 4, ["stall"] * 4]                  # at rest unless told
-    assert names(t.regime(np.array([False, False]))) == [["slip"] * 4, ["stall"] * 4]
-    assert names(t.regime(np.array([False, True]))) == [["slip"] * 4, ["roll"] * 4]
-    # rover 0 with too little motor for its resistance (net 4 x 30 = 120 < 4 x 40 = 160 N m): spin
-    t = TorqueBalance.collect(np.ones((2, 4)), motor, motor, np.full((2, 4), 20.0),
-                              np.array([[40.0] * 4, [15.0] * 4]), np.ones((2, 4)), np.ones(2), np.zeros(2),
-                              np.zeros((2, 4)))
+    assert names(t.regime()) == [["spin"] * 4, ["stall"] * 4]                  # not propelled unless told
     assert names(t.regime(np.array([False, False]))) == [["spin"] * 4, ["stall"] * 4]
-    assert names(t.regime(np.array([True, False]))) == [["slip"] * 4, ["stall"] * 4]
+    assert names(t.regime(np.array([False, True]))) == [["spin"] * 4, ["roll"] * 4]      # moving: rover 1
+    assert names(t.regime(np.array([False, False]), np.array([True, False]))) == [["slip"] * 4, ["stall"] * 4]
+    assert names(t.regime(np.array([True, True]))) == [["slip"] * 4, ["roll"] * 4]
 
 
 def test_classify_defaults_to_at_rest_and_is_strict_about_traction():
     from terramech.sim import classify
 
-    assert REGIMES[int(classify(10.0, 20.0, 3.0, 5.0))] == "stall"          # not moving unless told
-    # T_motor = T_traction is not over the traction: roll (propelling) rather than slip
-    assert REGIMES[int(classify(20.0, 20.0, 15.0, 5.0))] == "roll"
+    assert REGIMES[int(classify(10.0, 20.0, 0.0, False))] == "stall"        # not propelled: stall
+    # T_motor within 0.1 % of T_traction overpowers the soil (a steady spin's motor sits on it): slip
+    assert REGIMES[int(classify(19.99, 20.0, 0.0, True))] == "slip"
+    assert REGIMES[int(classify(19.97, 20.0, 0.0, True))] == "roll"         # 0.15 % below: within its capacity
 
 
 def test_gravity_share_of_a_batch_by_each_rovers_own_load():
