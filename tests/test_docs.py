@@ -123,6 +123,7 @@ def test_rewriting_fills_the_blocks_of_a_page(tmp_path, monkeypatch):
 
 def test_missing_benchmark_results_leave_the_block_and_are_reported(tmp_path, monkeypatch, workspace):
     monkeypatch.setattr(gen, "BENCHMARK_RESULTS", tmp_path)
+    workspace._memo.pop(("block", "bench-wheel"), None)     # an earlier test may have rendered the real file
     outcome = gen.check_block(workspace, DOCS / "performance.md", "bench-wheel", "\nhand-written\n")
     assert outcome.status == "skipped" and "bench_wheel.json not found" in outcome.reason
     (tmp_path / "bench_wheel.json").write_text(json.dumps({

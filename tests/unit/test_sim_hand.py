@@ -274,10 +274,10 @@ def test_speed_profile_stops_as_arrays_with_a_sentinel():
 @pytest.mark.parametrize("distance, speed, stops, message, field", [
     ((1.0,), (2.0,), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
      "target_speed"),
-    ((0.0, 10.0, 5.0), (1.0, 2.0, 3.0), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
-     "target_speed"),
-    ((0.0, 10.0, 10.0), (1.0, 2.0, 3.0), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
-     "target_speed"),
+    ((0.0, 10.0, 5.0), (1.0, 2.0, 3.0), (),
+     "SpeedProfile distances must start at 0 m and increase strictly, one speed each", "target_speed"),
+    ((0.0, 10.0, 10.0), (1.0, 2.0, 3.0), (),
+     "SpeedProfile distances must start at 0 m and increase strictly, one speed each", "target_speed"),
     ((0.0, 10.0), (1.0,), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
      "target_speed"),
     ((), (), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
@@ -543,8 +543,10 @@ def test_parking_brake_below_hold_speed_with_a_zero_target():
     assert pi(0.0, 1.0)[:2] == ([152.0, 0.0], [0.0, 0.0])
 
 
-def stops(position, speed, index=0, timer=0.0, dt=0.25, hold=0.05,
-          profile=SpeedProfile((0.0,), (2.0,), ((30.0, 1.0), (80.0, 0.5)))):
+STOPS_PROFILE = SpeedProfile((0.0,), (2.0,), ((30.0, 1.0), (80.0, 0.5)))
+
+
+def stops(position, speed, index=0, timer=0.0, dt=0.25, hold=0.05, profile=STOPS_PROFILE):
     from terramech.sim.control import stop_logic
 
     stopping, next_index, next_timer = stop_logic(profile, np.array([position]), np.array([speed]),
