@@ -4,6 +4,44 @@ Implements NASA's white paper "Terramechanics for LTV Modeling and Simulation"
 (Li & Bingham, NASA JSC).  SI units and radians throughout the Python API.
 """
 
+
+
+def _quiet_start():
+    """For the ``terramech`` command only: a Ctrl-C or SIGTERM while the package imports ends it quietly.
+
+    Importing numpy and the rest takes a few tenths of a second, before the command's own
+    handling (:func:`terramech.cli.main`) exists; a signal then would show Python's
+    traceback.  Nothing has been read or written yet, so the process just exits, 130 for
+    Ctrl-C and 143 for SIGTERM.  A program that imports the library is left alone.
+    Returns the handlers to put back once the package is imported.
+    """
+    import os
+    import signal
+    import sys
+
+    command = os.path.basename(sys.argv[0] if sys.argv else "") == "terramech"
+    orig = getattr(sys, "orig_argv", [])
+    module = "-m" in orig and orig.index("-m") + 1 < len(orig) and orig[orig.index("-m") + 1] == "terramech"
+    if not (command or module):
+        return {}
+
+    def stop(signum, frame):
+        name = "interrupted" if signum == signal.SIGINT else f"stopped by {signal.Signals(signum).name}"
+        os.write(2, f"terramech: {name}\n".encode())
+        os._exit(128 + signum)
+
+    previous = {}
+    for signum in (signal.SIGINT, getattr(signal, "SIGTERM", None)):
+        if signum is not None and signal.getsignal(signum) is not signal.SIG_IGN:
+            try:
+                previous[signum] = signal.signal(signum, stop)
+            except ValueError:       # not the main thread
+                pass
+    return previous
+
+
+_previous_handlers = _quiet_start()
+
 from . import formulas, sim
 from .contact import ContactState, WheelSoilContact
 from .errors import ConfigError, ParameterError, SimulationError, TerramechError
@@ -19,6 +57,17 @@ from .study import montecarlo, sweep
 from .wheel import WheelParameter
 
 __version__ = "0.1.0"
+
+
+def _restore(previous):
+    import signal
+
+    for signum, handler in previous.items():
+        signal.signal(signum, handler)
+
+
+_restore(_previous_handlers)
+del _previous_handlers
 
 __all__ = [
     "ConfigError",

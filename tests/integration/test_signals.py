@@ -198,3 +198,27 @@ def test_sigint_ignored_by_the_parent_stays_ignored(tmp_path):
                            "--no-plots", *SHORT], capture_output=True, text=True, timeout=120, cwd=tmp_path, env=env)
     assert done.returncode == 0, done.stderr
     assert results.load_result(out).summary["duration"] == pytest.approx(2.0, rel=1e-12)  # 100 x 20 ms, complete
+
+
+@pytest.mark.parametrize("signame", ["SIGINT", "SIGTERM"])
+def test_a_signal_while_the_package_imports_ends_the_command_quietly(tmp_path, signame):
+    # python -m terramech: a signal during the package's imports (numpy, pydantic: a few tenths of a second)
+    # or just after them ends with one line and 130 / 143, no traceback, nothing written.  The delays fall
+    # inside the imports on this machine and after them on a faster one; either way the answer is the same.
+    # (The interpreter's own start-up, the first few tens of milliseconds, comes before any terramech code.)
+    import time
+
+    signum = getattr(signal, signame)
+    for delay in (0.08, 0.14, 0.2):
+        out = tmp_path / f"run-{delay}"
+        process = subprocess.Popen([sys.executable, "-m", "terramech", "run", "--no-plots", "--quiet", "--out",
+                                    str(out)], stderr=subprocess.PIPE, text=True,
+                                   env={**os.environ, "PYTHONDONTWRITEBYTECODE": "1"})
+        time.sleep(delay)
+        process.send_signal(signum)
+        err = process.communicate(timeout=120)[1]
+        if process.returncode == 0:
+            continue                                   # the whole run was faster than the delay
+        assert process.returncode == 128 + signum, (delay, err)
+        assert "Traceback" not in err and len(err.strip().splitlines()) == 1, (delay, err)
+        assert not out.exists()
