@@ -94,8 +94,8 @@ def format_report(table) -> str:
     rows.append(("most influential", f"{s['most_influential']} ({s['sensitivity_method']} of "
                                      f"{s['sensitivity_metric']})"))
     ex = s["execution"]
-    rows.append(("time", f"{ex['elapsed']:.3g} s ({ex['executor']}, {ex['workers']} workers, "
-                         f"{ex['chunks']} chunks)"))
+    workers = f"{ex['workers']} worker{'s' if ex['workers'] != 1 else ''}"
+    rows.append(("time", f"{ex['elapsed']:.3g} s ({ex['executor']}, {workers}, {ex['chunks']} chunks)"))
     if table.out:
         rows.append(("results", str(table.out)))
     width = max(len(k) for k, _ in rows)

@@ -168,7 +168,8 @@ def format_table(table) -> str:
     if table.rows > shown_rows:
         lines.append(f"... {table.rows - shown_rows} more rows in runs.csv")
     ex = summary["execution"]
-    lines.append(f"{summary['runs']} runs in {ex['elapsed']:.3g} s ({ex['executor']}, {ex['workers']} workers)"
+    workers = f"{ex['workers']} worker{'s' if ex['workers'] != 1 else ''}"
+    lines.append(f"{summary['runs']} runs in {ex['elapsed']:.3g} s ({ex['executor']}, {workers})"
                  + (f"; results: {table.out}" if table.out else ""))
     return "\n".join(lines)
 
