@@ -8,6 +8,8 @@ wheel is 0.818 m x 0.23 m; rolling coefficients c_f = 0.05 (brakes released) and
 
 from __future__ import annotations
 
+import signal
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -15,6 +17,17 @@ from numpy.testing import assert_allclose
 from terramech import SoilParameter, WheelParameter, WheelResistance, WheelSoilContact
 
 LRV_WHEEL_LOAD = 283.5  # N: 700 kg * 1.62 m/s^2 / 4 wheels
+
+
+def pytest_configure(config):
+    """Give the suite a normal Ctrl-C even when it is started in the background.
+
+    A shell starts a background job with SIGINT ignored, and an ignored signal is inherited
+    by every child process: the tests that send SIGINT to a ``terramech`` process would
+    then see it ignored (on purpose, see ``test_sigint_ignored_by_the_parent_stays_ignored``).
+    """
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture
