@@ -663,3 +663,14 @@ def test_rover_on_three_axles_accepts_its_centre_of_mass_anywhere_in_the_wheelba
                                                       "[0.0, 3.0] m")) as error:
         Rover(mass=900.0, com_position=3.5, com_height=0.6, axles=axles, gravity=1.62)
     assert error.value.field == "com_position" and error.value.value == 3.5
+
+
+@pytest.mark.parametrize("stiffness", [1.0e5, 0.5])
+def test_lift_off_leaves_all_the_weight_on_the_last_axle_whatever_its_stiffness(stiffness):
+    # the LRV pulling hard (F = 2500 N, h = 0.55 m): N_f = (1.143 * 1129.14 - 0.55 * 2500) / 2.29 = -36.85 N,
+    # so the front lifts off and the rear axle alone carries W = 1129.14 N (564.57 N a wheel), for a stiff
+    # (1e5 N/m) or a soft (0.5 N/m) suspension alike
+    got = lrv_loads(0.0, 2500.0, stiffness=(stiffness, stiffness))
+    assert_allclose(got, [564.57, 564.57, 0.0, 0.0], rtol=1e-12, atol=1e-9)      # rounding only
+    three = lrv_loads(0.0, 2500.0, offsets=[-1.143, 0.0, 1.147], stiffness=(stiffness,) * 3, per_axle=(1, 1, 1))
+    assert three.min() >= 0.0 and three.sum() == pytest.approx(W, rel=1e-12)
