@@ -364,6 +364,9 @@ def test_terrain_accepts_a_slope_just_below_60_degrees():
     soil = tm.SoilParameter.from_preset("lunar-white-paper")
     terrain = Terrain([0.0, 10.0], [0.0, 17.32], [SoilZone(0.0, soil)])      # atan(1.732) = 59.9997 deg
     assert terrain.slope_at(5.0) == pytest.approx(math.atan(1.732), rel=1e-12)
+    # profile points may be closer than a metre: 0.5 m rising 0.1 m is atan(0.2) = 11.31 deg
+    close = Terrain([0.0, 0.5, 10.0], [0.0, 0.1, 0.1], [SoilZone(0.0, soil)])
+    assert close.slope_at(0.25) == pytest.approx(math.atan(0.2), rel=1e-12) and close.slope_at(5.0) == 0.0
 
 
 def test_terrain_needs_the_soil_values_of_the_simulation():
