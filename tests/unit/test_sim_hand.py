@@ -371,10 +371,23 @@ def test_terrain_accepts_a_slope_just_below_60_degrees():
 
 def test_terrain_needs_the_soil_values_of_the_simulation():
     soil = tm.SoilParameter(k_c=1400.0, k_phi=820000.0, n=1.0, cohesion=170.0, friction_angle=math.radians(33.0))
-    with pytest.raises(tm.ParameterError, match="shear_modulus"):
+    with pytest.raises(tm.ParameterError, match=re.escape(
+            "SoilParameter.shear_modulus is not given for this soil, and the rover simulation's traction needs it.")):
         Terrain([0.0, 10.0], [0.0, 0.0], [SoilZone(0.0, soil)])
-    with pytest.raises(tm.ParameterError, match="unit_weight"):
+    with pytest.raises(tm.ParameterError, match=re.escape(
+            "SoilParameter.unit_weight is not given for this soil, and the rover simulation's bulldozing and safe "
+            "load needs it.")):
         Terrain([0.0, 10.0], [0.0, 0.0], [SoilZone(0.0, soil.replace(shear_modulus=0.018))])
+
+
+def test_terrain_limits_are_sharp():
+    soil = tm.SoilParameter.from_preset("lunar-white-paper")
+    # exactly 60 deg is a wall already (atan(tan(60 deg)) is 60 deg to the last bit)
+    with pytest.raises(tm.ParameterError, match="steeper than 60 deg"):
+        Terrain([0.0, 1.0], [0.0, math.tan(math.radians(60.0))], [SoilZone(0.0, soil)])
+    # soil zones may be as short as the user likes
+    terrain = Terrain([0.0, 10.0], [0.0, 0.0], [SoilZone(0.0, soil), SoilZone(0.5, soil), SoilZone(0.75, soil)])
+    assert terrain.zone_at(np.array([0.6, 0.8])).tolist() == [1, 2]
 
 
 # --------------------------------------------------------------------------- summary table
