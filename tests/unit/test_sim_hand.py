@@ -639,6 +639,8 @@ def test_classify_defaults_to_at_rest_and_is_strict_about_traction():
     assert REGIMES[int(classify(10.0, 20.0, 3.0, 5.0))] == "stall"          # not moving unless told
     # T_motor = T_traction is not over the traction: roll (propelling) rather than slip
     assert REGIMES[int(classify(20.0, 20.0, 15.0, 5.0))] == "roll"
+    # at rest with T_net = T_resistance the wheels do not propel (strict, as the paper's inequality)
+    assert REGIMES[int(classify(10.0, 20.0, 5.0, 5.0, False))] == "stall"
 
 
 def test_gravity_share_of_a_batch_by_each_rovers_own_load():
