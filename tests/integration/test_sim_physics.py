@@ -413,3 +413,17 @@ def test_independent_energy_terms_close_the_balance(slope_run, stop_run):
         # 1 %: backward Euler dissipates O(dt) of the work in transients (the locked-wheel skid,
         # the standing start); the steady parts close exactly
         assert stored + losses == pytest.approx(e["motor_work"], rel=1e-2)
+
+
+def test_stuck_with_an_undriven_axle_counts_the_driven_wheels_only():
+    # front axle undriven: the rear drive alone cannot climb 18 deg; its wheels spin with the rover at rest, and
+    # that is "every driven wheel" (the towed front wheels never spin), so the run is stuck 5 s later
+    result, summary = run([CLIMB_18, "rover.axles.1.driven=false", 'simulation.time_limit="20 s"'],
+                          scenario="slope-climb")
+    ts = result.timeseries
+    regime = ts["regime"][:, 0]
+    assert summary["termination"] == "stuck"
+    assert np.all(regime[-1, REAR] == REGIMES.index("spin")) and not np.any(regime[-1, FRONT] == REGIMES.index("spin"))
+    spinning = np.all(regime[:, REAR] == REGIMES.index("spin"), axis=1) & (np.abs(ts["speed"][:, 0]) < 0.01)
+    start = len(spinning) - np.argmin(spinning[::-1]) if not spinning.all() else 0
+    assert summary["duration"] - ts["time"][start, 0] == pytest.approx(5.0, abs=1.5 * DT)   # within a step

@@ -692,3 +692,20 @@ def test_lift_off_leaves_all_the_weight_on_the_last_axle_whatever_its_stiffness(
     assert_allclose(got, [564.57, 564.57, 0.0, 0.0], rtol=1e-12, atol=1e-9)      # rounding only
     three = lrv_loads(0.0, 2500.0, offsets=[-1.143, 0.0, 1.147], stiffness=(stiffness,) * 3, per_axle=(1, 1, 1))
     assert three.min() >= 0.0 and three.sum() == pytest.approx(W, rel=1e-12)
+
+
+@pytest.mark.parametrize("positions", [(0.0, 2.29), (0.0, 1.0, 2.29)])
+def test_a_run_completes_when_the_front_axle_reaches_the_end(positions):
+    # a 12 m level path: the front axle is 2.29 - 1.143 = 1.147 m ahead of the centre of mass, so the run ends
+    # at the first step with the centre of mass at or beyond 12 - 1.147 = 10.853 m (two or three axles alike)
+    soil = tm.SoilParameter.from_preset("lunar-white-paper")
+    drive = Drive(motor_torque=1.9, gear_ratio=80.0, max_motor_speed=1047.1976, efficiency=0.75)
+    axles = tuple(Axle(position=p, wheel=lrv_wheel(), inertia=0.6, drive=drive, brake_torque=150.0) for p in positions)
+    rover = Rover(mass=697.0, com_position=1.143, com_height=0.55, axles=axles, gravity=1.62)
+    model = BatchModel.from_rovers([rover], [Controller(kp=300.0, ki=100.0)],
+                                   Terrain([0.0, 12.0], [0.0, 0.0], [SoilZone(0.0, soil)]), SpeedProfile((0.0,), (3.0,)))
+    result = simulate(model, SimulationSettings(time_step=0.02, time_limit=30.0))
+    x = result.timeseries["position"][:, 0]
+    assert result.summary[0]["termination"] == "completed"
+    assert x[-1] >= 12.0 - 1.147 > x[-2]
+    assert result.summary[0]["duration"] == pytest.approx(0.02 * len(x), rel=1e-12)   # rounding of the sum
