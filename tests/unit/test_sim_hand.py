@@ -270,9 +270,11 @@ def test_speed_profile_stops_as_arrays_with_a_sentinel():
 @pytest.mark.parametrize("distance, speed, stops, message, field", [
     ((1.0,), (2.0,), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
      "target_speed"),
-    ((0.0, 10.0, 5.0), (1.0, 2.0, 3.0), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
+    ((0.0, 10.0, 5.0), (1.0, 2.0, 3.0), (),
+     "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
      "target_speed"),
-    ((0.0, 10.0, 10.0), (1.0, 2.0, 3.0), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
+    ((0.0, 10.0, 10.0), (1.0, 2.0, 3.0), (),
+     "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
      "target_speed"),
     ((0.0, 10.0), (1.0,), (), "SpeedProfile distances must start at 0 m and increase strictly, one speed each",
      "target_speed"),
@@ -703,7 +705,8 @@ def test_a_run_completes_when_the_front_axle_reaches_the_end(positions):
     axles = tuple(Axle(position=p, wheel=lrv_wheel(), inertia=0.6, drive=drive, brake_torque=150.0) for p in positions)
     rover = Rover(mass=697.0, com_position=1.143, com_height=0.55, axles=axles, gravity=1.62)
     model = BatchModel.from_rovers([rover], [Controller(kp=300.0, ki=100.0)],
-                                   Terrain([0.0, 12.0], [0.0, 0.0], [SoilZone(0.0, soil)]), SpeedProfile((0.0,), (3.0,)))
+                                   Terrain([0.0, 12.0], [0.0, 0.0], [SoilZone(0.0, soil)]),
+                                   SpeedProfile((0.0,), (3.0,)))
     result = simulate(model, SimulationSettings(time_step=0.02, time_limit=30.0))
     x = result.timeseries["position"][:, 0]
     assert result.summary[0]["termination"] == "completed"
