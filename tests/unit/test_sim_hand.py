@@ -368,14 +368,30 @@ def test_terrain_accepts_a_slope_just_below_60_degrees():
     soil = tm.SoilParameter.from_preset("lunar-white-paper")
     terrain = Terrain([0.0, 10.0], [0.0, 17.32], [SoilZone(0.0, soil)])      # atan(1.732) = 59.9997 deg
     assert terrain.slope_at(5.0) == pytest.approx(math.atan(1.732), rel=1e-12)
+    # profile points may be closer than a metre: 0.5 m rising 0.1 m is atan(0.2) = 11.31 deg
+    close = Terrain([0.0, 0.5, 10.0], [0.0, 0.1, 0.1], [SoilZone(0.0, soil)])
+    assert close.slope_at(0.25) == pytest.approx(math.atan(0.2), rel=1e-12) and close.slope_at(5.0) == 0.0
 
 
 def test_terrain_needs_the_soil_values_of_the_simulation():
     soil = tm.SoilParameter(k_c=1400.0, k_phi=820000.0, n=1.0, cohesion=170.0, friction_angle=math.radians(33.0))
-    with pytest.raises(tm.ParameterError, match="shear_modulus"):
+    with pytest.raises(tm.ParameterError, match=re.escape(
+            "SoilParameter.shear_modulus is not given for this soil, and the rover simulation's traction needs it.")):
         Terrain([0.0, 10.0], [0.0, 0.0], [SoilZone(0.0, soil)])
-    with pytest.raises(tm.ParameterError, match="unit_weight"):
+    with pytest.raises(tm.ParameterError, match=re.escape(
+            "SoilParameter.unit_weight is not given for this soil, and the rover simulation's bulldozing and safe "
+            "load needs it.")):
         Terrain([0.0, 10.0], [0.0, 0.0], [SoilZone(0.0, soil.replace(shear_modulus=0.018))])
+
+
+def test_terrain_limits_are_sharp():
+    soil = tm.SoilParameter.from_preset("lunar-white-paper")
+    # exactly 60 deg is a wall already (atan(tan(60 deg)) is 60 deg to the last bit)
+    with pytest.raises(tm.ParameterError, match="steeper than 60 deg"):
+        Terrain([0.0, 1.0], [0.0, math.tan(math.radians(60.0))], [SoilZone(0.0, soil)])
+    # soil zones may be as short as the user likes
+    terrain = Terrain([0.0, 10.0], [0.0, 0.0], [SoilZone(0.0, soil), SoilZone(0.5, soil), SoilZone(0.75, soil)])
+    assert terrain.zone_at(np.array([0.6, 0.8])).tolist() == [1, 2]
 
 
 # --------------------------------------------------------------------------- summary table
@@ -668,3 +684,32 @@ def test_rover_on_three_axles_accepts_its_centre_of_mass_anywhere_in_the_wheelba
                                                       "[0.0, 3.0] m")) as error:
         Rover(mass=900.0, com_position=3.5, com_height=0.6, axles=axles, gravity=1.62)
     assert error.value.field == "com_position" and error.value.value == 3.5
+
+
+@pytest.mark.parametrize("stiffness", [1.0e5, 0.5])
+def test_lift_off_leaves_all_the_weight_on_the_last_axle_whatever_its_stiffness(stiffness):
+    # the LRV pulling hard (F = 2500 N, h = 0.55 m): N_f = (1.143 * 1129.14 - 0.55 * 2500) / 2.29 = -36.85 N,
+    # so the front lifts off and the rear axle alone carries W = 1129.14 N (564.57 N a wheel), for a stiff
+    # (1e5 N/m) or a soft (0.5 N/m) suspension alike
+    got = lrv_loads(0.0, 2500.0, stiffness=(stiffness, stiffness))
+    assert_allclose(got, [564.57, 564.57, 0.0, 0.0], rtol=1e-12, atol=1e-9)      # rounding only
+    three = lrv_loads(0.0, 2500.0, offsets=[-1.143, 0.0, 1.147], stiffness=(stiffness,) * 3, per_axle=(1, 1, 1))
+    assert three.min() >= 0.0 and three.sum() == pytest.approx(W, rel=1e-12)
+
+
+@pytest.mark.parametrize("positions", [(0.0, 2.29), (0.0, 1.0, 2.29)])
+def test_a_run_completes_when_the_front_axle_reaches_the_end(positions):
+    # a 12 m level path: the front axle is 2.29 - 1.143 = 1.147 m ahead of the centre of mass, so the run ends
+    # at the first step with the centre of mass at or beyond 12 - 1.147 = 10.853 m (two or three axles alike)
+    soil = tm.SoilParameter.from_preset("lunar-white-paper")
+    drive = Drive(motor_torque=1.9, gear_ratio=80.0, max_motor_speed=1047.1976, efficiency=0.75)
+    axles = tuple(Axle(position=p, wheel=lrv_wheel(), inertia=0.6, drive=drive, brake_torque=150.0) for p in positions)
+    rover = Rover(mass=697.0, com_position=1.143, com_height=0.55, axles=axles, gravity=1.62)
+    model = BatchModel.from_rovers([rover], [Controller(kp=300.0, ki=100.0)],
+                                   Terrain([0.0, 12.0], [0.0, 0.0], [SoilZone(0.0, soil)]),
+                                   SpeedProfile((0.0,), (3.0,)))
+    result = simulate(model, SimulationSettings(time_step=0.02, time_limit=30.0))
+    x = result.timeseries["position"][:, 0]
+    assert result.summary[0]["termination"] == "completed"
+    assert x[-1] >= 12.0 - 1.147 > x[-2]
+    assert result.summary[0]["duration"] == pytest.approx(0.02 * len(x), rel=1e-12)   # rounding of the sum
