@@ -10,6 +10,10 @@ The wheel model here is a scalar transcription of :mod:`terramech.formulas`, in 
 same operation order; the numpy step of :mod:`terramech.sim.dynamics` is the
 reference it is tested against, one step at a time, to 1e-12.
 
+Compiled with numpy's error model: a division by zero gives inf or nan instead of
+raising inside the kernel (and costs no check at every division); the status check
+after every step turns any non-finite state into an error.
+
 Parameters travel as packed float arrays (see :mod:`terramech.sim.batch`, which
 builds them); the column indices below name their fields.  A failure inside the
 kernel (a state that became non-finite) is a status code in the rover's state that
@@ -83,12 +87,12 @@ _SLOPE_SERIES_BELOW = 0.05
 # --------------------------------------------------------------------------- the wheel model (eqs. 7-27)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _sign(x):
     return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else x * 0.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def shear_factor(slip, contact_length, shear_modulus):
     """The slip bracket of eqs. (23)/(26), odd in slip: terramech.formulas.shear_displacement_factor."""
     x = abs(slip) * contact_length / shear_modulus
@@ -99,7 +103,7 @@ def shear_factor(slip, contact_length, shear_modulus):
     return _sign(slip) * bracket
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def bracket_and_slope(x):
     """Eq. (23)'s bracket 1 - (1 - exp(-x)) / x at x = |s| l / K, and its slope d/dx, sharing one expm1.
 
@@ -119,7 +123,7 @@ def bracket_and_slope(x):
     return bracket, slope
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def wheel_forces(normal_load, diameter, width, rolling_coefficient, grouser_count, grouser_height, leading,
                  k_c, k_phi, n, cohesion, friction_angle, unit_weight, shear_modulus, N_q, N_c, N_gamma, K_c,
                  K_gamma):
@@ -134,7 +138,7 @@ def wheel_forces(normal_load, diameter, width, rolling_coefficient, grouser_coun
                          math.tan(0.25 * math.pi + 0.5 * friction_angle))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _wheel_forces(normal_load, diameter, width, rolling_coefficient, grouser_count, grouser_height, leading,
                   k_c, k_phi, n, cohesion, friction_angle, unit_weight, shear_modulus, N_q, N_c, N_gamma, K_c,
                   K_gamma, tan_phi, tan_rupture, tan_passive):
@@ -183,7 +187,7 @@ def _wheel_forces(normal_load, diameter, width, rolling_coefficient, grouser_cou
     return z, length, compression, bulldozing, rolling, total, ideal, most, safe, alpha, n_g
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def regularised_slip(speed, circumferential_speed, floor):
     """Slip (u - V) / max(|u|, |V|, floor) clipped to [-1, 1], with ds/du and ds/dV (dynamics.regularised_slip)."""
     u, v = circumferential_speed, speed
@@ -197,7 +201,7 @@ def regularised_slip(speed, circumferential_speed, floor):
     return s, ds_du, ds_dv
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _line(stall, omega, top):
     """The drive's torque-speed line at the wheel (control.available_torque)."""
     f = 1.0 - omega / top
@@ -208,7 +212,7 @@ def _line(stall, omega, top):
 # --------------------------------------------------------------------------- the rover
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def axle_loads(fz, moment, axle_offset, axle_stiffness, n_axles, active, loads):
     """Axle loads of the rigid chassis on springs with lift-off (vehicle.normal_loads), into ``loads``.
 
@@ -249,7 +253,7 @@ def axle_loads(fz, moment, axle_offset, axle_stiffness, n_axles, active, loads):
             loads[a] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _index_right(values, count, x):
     """searchsorted(values[:count], x, side='right') - 1, clipped to [0, count - 1]."""
     lo, hi = 0, count
@@ -263,7 +267,7 @@ def _index_right(values, count, x):
     return 0 if i < 0 else (count - 1 if i > count - 1 else i)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _interp(x, xs, ys, count):
     """np.interp(x, xs[:count], ys[:count]): linear, clamped at the ends."""
     if x <= xs[0]:
@@ -275,7 +279,7 @@ def _interp(x, xs, ys, count):
     return slope * (x - xs[j]) + ys[j]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _ground(x, xs, ys, count):
     """Terrain.ground_at: the profile, its end segments extended beyond the path."""
     j = _index_right(xs, count, x)
@@ -286,7 +290,7 @@ def _ground(x, xs, ys, count):
 # --------------------------------------------------------------------------- one step
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, spos, sdur, ss, omega, ch, cr,
              axle_load, axle_active, q0s, diag, hold, ideal, length, shear, radius, leading_w):
     """One step of rover b from (ss[b], omega[b]); channels into ch (W, N_CH) and cr (N_CR,).
@@ -539,7 +543,7 @@ def _advance(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, s
     cr[R_CAPPED] = 0.0 if converged else 1.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _status(cr, ch, nw):
     """0 if the step's state is finite, else the code of the first non-finite quantity (STATUS_QUANTITY)."""
     if not math.isfinite(cr[R_V]):
@@ -559,7 +563,7 @@ def _status(cr, ch, nw):
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _run_rover(b, k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, spos, sdur, ss, omega, aw,
                rr, rw):
     nw = int(rp[b, NWHEELS])
@@ -669,7 +673,7 @@ def _run_rover(b, k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, 
         ss[b, ACTIVE] = 0.0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def run_serial(k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, spos, sdur, ss, omega, aw,
                rr, rw):
     """As :func:`run_chunk`, one rover after the other: for single runs and small batches.
@@ -682,7 +686,7 @@ def run_serial(k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, psp
                    aw, rr, rw)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def run_chunk(k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, spos, sdur, ss, omega, aw,
               rr, rw):
     """Advance every active rover up to step ``k_end`` (or its end); the batch's rovers in parallel."""
@@ -691,7 +695,7 @@ def run_chunk(k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspe
                    aw, rr, rw)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def step_once(b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed, spos, sdur, ss, omega):
     """One step of rover b without committing it: (wheel channels (W, N_CH), rover channels (N_CR,)).
 
