@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from ..errors import ParameterError, suggest
 from ..units import to_si
 
-__all__ = ["StudyKey", "resolve_key", "UsageProblem"]
+__all__ = ["StudyKey", "resolve_key", "UsageProblem", "vary_items"]
 
 
 class UsageProblem(ParameterError):
@@ -139,3 +139,23 @@ def _numeric_kind(annotation) -> str | None:
         if found is not None:
             return found
     return None
+
+
+def vary_items(vary, expected: str, example: str, *, unquote: bool = False) -> list:
+    """``[(key, spec)]`` from ``["KEY=SPEC", ...]``, one such string, or ``{key: spec}``.
+
+    ``expected`` names the form of SPEC in a message (``START:STOP:COUNT``) and ``example``
+    shows one whole ``--vary`` value; ``unquote`` strips quotes the shell left around SPEC.
+    """
+    if isinstance(vary, dict):
+        return list(vary.items())
+    if isinstance(vary, str):
+        vary = [vary]
+    items = []
+    for item in vary:
+        key, sep, spec = str(item).partition("=")
+        if not sep:
+            raise UsageProblem(f"--vary {item!r}: expected KEY={expected}, e.g. --vary {example}")
+        spec = spec.strip()
+        items.append((key.strip(), spec.strip('"').strip("'") if unquote else spec))
+    return items

@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import suggest
 from .campaign import base_config, check_runs, resolve_keys, run_study
 from .distributions import DESIGNS, parse_distribution, sample
-from .keys import UsageProblem
+from .keys import UsageProblem, vary_items
 from .results import METRICS, StudyTable, column_title
 
 __all__ = ["montecarlo", "SENSITIVITY_METRICS", "PERCENTILES"]
@@ -47,18 +47,8 @@ def check_seed(value) -> int:
 
 
 def _vary_items(vary):
-    if isinstance(vary, dict):
-        return list(vary.items())
-    if isinstance(vary, str):
-        vary = [vary]
-    items = []
-    for item in vary:
-        key, sep, spec = str(item).partition("=")
-        if not sep:
-            raise UsageProblem(f"--vary {item!r}: expected KEY=DISTRIBUTION, "
-                               'e.g. --vary terrain.soil.0.friction_angle="uniform(30 deg, 40 deg)"')
-        items.append((key.strip(), spec.strip()))
-    return items
+    """``[(key, distribution)]`` from ``["KEY=DISTRIBUTION", ...]`` or ``{key: distribution}``."""
+    return vary_items(vary, "DISTRIBUTION", 'terrain.soil.0.friction_angle="uniform(30 deg, 40 deg)"')
 
 
 def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, seed: int, design: str = "random",

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import suggest
 from .campaign import base_config, check_runs, resolve_keys, run_study
-from .keys import StudyKey, UsageProblem
+from .keys import StudyKey, UsageProblem, vary_items
 from .results import METRICS, StudyTable, column_title
 
 __all__ = ["sweep", "parse_range", "PLOT_METRICS", "NUMERIC_METRICS"]
@@ -72,18 +72,7 @@ def _example(key: StudyKey) -> str:
 
 def _vary_items(vary):
     """``[(key, spec)]`` from ``["KEY=START:STOP:COUNT", ...]`` or ``{key: spec}``."""
-    if isinstance(vary, dict):
-        return list(vary.items())
-    if isinstance(vary, str):
-        vary = [vary]
-    items = []
-    for item in vary:
-        key, sep, spec = str(item).partition("=")
-        if not sep:
-            raise UsageProblem(f"--vary {item!r}: expected KEY=START:STOP:COUNT, "
-                               'e.g. --vary rover.wheel.diameter="0.6 m:1.2 m:4"')
-        items.append((key.strip(), spec.strip().strip('"').strip("'")))
-    return items
+    return vary_items(vary, "START:STOP:COUNT", 'rover.wheel.diameter="0.6 m:1.2 m:4"', unquote=True)
 
 
 def _values_of(key: StudyKey, spec) -> list[float]:
