@@ -156,29 +156,40 @@ def write_run(out: Path, summary: dict, result, config_toml: str, *, index: int 
         # summary.json last: its presence marks a complete directory
         (tmp / "summary.json").write_text(json.dumps(document, indent=2, allow_nan=False) + "\n",
                                           encoding="utf-8")
-        with _signals_held(), _directory_lock(out.parent):
-            _raise_if_stopped()  # a signal that arrived while something swallowed its exception
-            check_replaceable(out)  # another writer may have put something else there meanwhile
-            old = None
-            if out.exists():
-                # an empty placeholder that rename may replace: unique even after a killed run
-                old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
-                os.replace(out, old)
-                try:
-                    os.replace(tmp, out)
-                except BaseException:
-                    os.replace(old, out)  # put the earlier result back
-                    raise
-            else:
-                os.replace(tmp, out)
-            if old is not None:
-                shutil.rmtree(old, ignore_errors=True)
+        put_in_place(tmp, out)
     except BaseException:
         if tmp is not None:
             with _signals_held():
                 shutil.rmtree(tmp, ignore_errors=True)
         raise
     return out, notes
+
+
+def put_in_place(tmp: Path, out: Path, check=None) -> None:
+    """Rename the complete directory ``tmp`` to ``out``, replacing an earlier result there.
+
+    Under a lock on the parent directory (concurrent writers take turns) and with signals
+    held (a Ctrl-C waits until the directory is in place).  ``check(out)`` refuses to
+    replace what is not a result (default :func:`check_replaceable`): another writer may
+    have put something else there meanwhile.
+    """
+    with _signals_held(), _directory_lock(out.parent):
+        _raise_if_stopped()  # a signal that arrived while something swallowed its exception
+        (check or check_replaceable)(out)
+        old = None
+        if out.exists():
+            # an empty placeholder that rename may replace: unique even after a killed run
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
+            os.replace(out, old)
+            try:
+                os.replace(tmp, out)
+            except BaseException:
+                os.replace(old, out)  # put the earlier result back
+                raise
+        else:
+            os.replace(tmp, out)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
 
 
 # ----------------------------------------------------------------------------- signals and locks

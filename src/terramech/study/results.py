@@ -179,17 +179,9 @@ def write_study(out: Path, columns: dict, summary: dict, config_toml: str, plot=
                 notes.append('plots skipped: matplotlib is not installed (pip install "terramech[plot]")')
         # summary.json last: its presence marks a complete directory
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n", encoding="utf-8")
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
-            os.replace(out, old)
-            try:
-                os.replace(tmp, out)
-            except BaseException:
-                os.replace(old, out)
-                raise
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, out)
+        from ..sim.results import put_in_place
+
+        put_in_place(tmp, out, check=check_replaceable)   # locked, signals held, as a run's results
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
