@@ -34,7 +34,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_wheel import machine  # noqa: E402
 
 import terramech as tm  # noqa: E402
-from terramech.sim import kernel as kw  # noqa: E402
+from terramech import kernel as kw  # noqa: E402
 from terramech.wong_reece import WongReeceResistance, reference_forces  # noqa: E402
 
 DEFAULT_SEED = 20261215

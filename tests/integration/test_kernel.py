@@ -26,7 +26,7 @@ from terramech import formulas as f
 from terramech.config import batch_model, builtin_scenarios, load_scenario
 from terramech.resistance import evaluate_forces
 from terramech.sim import dynamics
-from terramech.sim import kernel as k
+from terramech import kernel as k
 from terramech.sim.batch import initial_state, pack
 from terramech.sim.vehicle import normal_loads
 
@@ -125,8 +125,8 @@ def test_scalar_drive_limit_and_its_slope_equal_the_library():
     power = np.where(rng.random(size) < 0.3, np.inf, rng.uniform(10.0, 800.0, size))
     expected = available_torque(stall, omega, top, rated_power=power)
     slope = available_torque_slope(stall, omega, top, rated_power=power)
-    got = np.array([k._line(*values) for values in zip(stall, omega, top, power)])
-    got_slope = np.array([k._line_slope(*values) for values in zip(stall, omega, top, power)])
+    got = np.array([k.drive_line(*values) for values in zip(stall, omega, top, power)])
+    got_slope = np.array([k.drive_line_slope(*values) for values in zip(stall, omega, top, power)])
     assert_allclose(got, expected, rtol=RTOL, atol=0.0)
     assert_allclose(got_slope, slope, rtol=RTOL, atol=0.0)
     assert np.all(np.isfinite(expected)) and np.all(np.isfinite(slope))     # no inf x 0, no 0 / 0

@@ -53,4 +53,4 @@ def test_kernel_cache_falls_back_to_the_user_cache_when_the_package_is_read_only
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["time_limit", "True"]
     assert not list(site.rglob("*.nbi"))                       # nothing written beside the package
-    assert list((cache / "numba").rglob("kernel.*.nbi"))       # the user-wide numba cache holds it
+    assert list((cache / "numba").rglob("*.nbi"))       # the user-wide numba cache holds it

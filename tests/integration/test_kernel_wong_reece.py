@@ -16,7 +16,8 @@ import pytest
 
 import terramech as tm
 from terramech import wong_reece
-from terramech.sim import kernel as kw
+from terramech import kernel as kw
+from terramech.kernel import wong_reece as kernel_wr
 from terramech.sim import torques
 from terramech.wong_reece import WongReeceResistance
 
@@ -49,12 +50,12 @@ def kernel_wheel(soil, wheel, o, load, slip, guess=0.0):
 
 def test_the_kernels_literal_constants_are_the_librarys():
     # the kernel keeps its constants as literals (numba's cache would not see a change imported from elsewhere)
-    assert kw.WR_NQ == wong_reece.QUADRATURE_NODES
+    assert kernel_wr.WR_NQ == wong_reece.QUADRATURE_NODES
     for name in ("ENTRY_MAX", "LOG_ENTRY_MAX", "LOAD_TOLERANCE", "SECANT_STEPS", "ROOT_TOLERANCE", "ROOT_ITERATIONS",
                  "SPLIT_NEWTON", "SKID_FLOOR"):
-        assert getattr(kw, f"_WR_{name}") == getattr(wong_reece, f"_{name}"), name
+        assert getattr(kernel_wr, f"_WR_{name}") == getattr(wong_reece, f"_{name}"), name
     u, du = wong_reece._nodes(wong_reece.QUADRATURE_NODES)
-    assert np.array_equal(kw._WR_U, u) and np.array_equal(kw._WR_DU, du)
+    assert np.array_equal(kernel_wr._WR_U, u) and np.array_equal(kernel_wr._WR_DU, du)
     assert kw.REGIME_TOLERANCE == torques.REGIME_TOLERANCE
 
 

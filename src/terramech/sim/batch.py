@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import kernel as k
+from .. import kernel as k
 from .terrain import SOIL_FIELDS
 from .torques import REGIMES
 

@@ -1,0 +1,180 @@
+"""The time loop of one rover: step, check, commit, sum, record, events.
+
+:func:`run_rover` advances rover b from its committed state up to step ``k_end`` (or its
+end) with the wheel law it is given (see :mod:`terramech.kernel.step`).  Its phases
+are functions of their own: :func:`status` (a non-finite state is a failure),
+:func:`commit` (the step's state becomes the rover's), :func:`add_sums` (energies,
+regimes and the per-wheel sums of the summary), :func:`record_row` and
+:func:`check_events` (completed, stuck).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import layout as L
+from ._cache import jit
+from .step import advance
+from .terrain import interp
+from .wong_reece import MAX_NODES, N_WRF
+
+__all__ = ["run_rover", "status", "commit", "add_sums", "record_row", "check_events"]
+
+
+@jit
+def status(cr, ch, nw):
+    """0 if the step's state is finite, else the code of the first non-finite quantity (STATUS_QUANTITY)."""
+    if not math.isfinite(cr[L.R_V]):
+        return 1
+    for w in range(nw):
+        if not math.isfinite(ch[w, L.C_OMEGA]):
+            return 2
+    if not math.isfinite(cr[L.R_X]):
+        return 3
+    for w in range(nw):
+        if not math.isfinite(ch[w, L.C_LOAD]):
+            return 4
+        if not math.isfinite(ch[w, L.C_SINKAGE]):
+            return 5
+        if not math.isfinite(ch[w, L.C_P_BATTERY]):
+            return 6
+    return 0
+
+
+@jit
+def commit(b, k, dt, ss, cr):
+    """The step's new rover state (cr) becomes rover b's (ss) after step k."""
+    ss[b, L.X] = cr[L.R_X]
+    ss[b, L.V] = cr[L.R_V]
+    ss[b, L.INTEGRAL] = cr[L.R_INTEGRAL]
+    ss[b, L.LONGITUDINAL] = cr[L.R_LONGITUDINAL]
+    ss[b, L.STOP_INDEX] = cr[L.R_STOP_INDEX]
+    ss[b, L.STOP_TIMER] = cr[L.R_STOP_TIMER]
+    ss[b, L.CAPPED] += cr[L.R_CAPPED]
+    ss[b, L.ITERATIONS] += cr[L.R_ITERATIONS]
+    ss[b, L.ACTIVE_STEPS] += 1.0
+    ss[b, L.DURATION] = (k + 1) * dt
+
+
+@jit
+def add_sums(b, dt, wp, omega, aw, ch):
+    """The step's wheel rates and entry angles, and its energies and counts added to the sums of rover b.
+
+    Returns whether every driven wheel spins, and whether the rover has a driven wheel
+    (the stuck test needs both: a rover without a driven wheel is never stuck).
+    """
+    spinning = True
+    any_driven = False
+    for w in range(ch.shape[0]):
+        sums = aw[b, w]
+        omega[b, w] = ch[w, L.C_OMEGA]
+        sums[L.WR_ENTRY] = ch[w, L.C_ENTRY]
+        sums[L.E_BATTERY] += ch[w, L.C_P_BATTERY] * dt
+        sums[L.E_MOTOR] += ch[w, L.C_P_MOTOR] * dt
+        sums[L.E_SLIP] += ch[w, L.C_P_SLIP] * dt
+        sums[L.E_COMPACTION] += ch[w, L.C_P_COMPACTION] * dt
+        sums[L.E_BULLDOZING] += ch[w, L.C_P_BULLDOZING] * dt
+        sums[L.E_ROLLING] += ch[w, L.C_P_ROLLING] * dt
+        sums[L.E_BRAKE] += ch[w, L.C_P_BRAKE] * dt
+        sums[L.SLIP_SUM] += ch[w, L.C_SLIP]
+        sums[L.OVERLOADED] += ch[w, L.C_OVERLOADED]
+        if ch[w, L.C_SINKAGE] > sums[L.MAX_SINKAGE]:
+            sums[L.MAX_SINKAGE] = ch[w, L.C_SINKAGE]
+        regime = int(ch[w, L.C_REGIME])
+        sums[L.REG_ROLL + regime] += 1.0
+        if wp[b, w, L.W_STALL] > 0.0:
+            any_driven = True
+            sums[L.DRIVEN_STEPS] += 1.0
+            sums[L.MOTOR_LIMITED] += ch[w, L.C_MOTOR_LIMITED]
+            if regime != L.SPIN:
+                spinning = False
+    return spinning, any_driven
+
+
+@jit
+def record_row(b, row, rp, tdist, telev, ss, aw, ch, cr, rr, rw):
+    """Recorded row ``row`` of rover b: the rover's channels (REC_ROVER) and each wheel's (REC_WHEEL)."""
+    energy = 0.0
+    for w in range(ch.shape[0]):
+        energy += aw[b, w, L.E_BATTERY]
+    out = rr[b, row]
+    out[0] = ss[b, L.DURATION]
+    out[1] = ss[b, L.X]
+    out[2] = interp(ss[b, L.X], tdist[b], telev[b], int(rp[b, L.NPOINTS]))
+    out[3] = ss[b, L.V]
+    out[4] = cr[L.R_TARGET]
+    out[5] = cr[L.R_SLOPE]
+    out[6] = energy
+    for w in range(ch.shape[0]):
+        wheel = rw[b, row, w]
+        wheel[0] = ch[w, L.C_LOAD]
+        wheel[1] = ch[w, L.C_SINKAGE]
+        wheel[2] = ch[w, L.C_SLIP]
+        wheel[3] = ch[w, L.C_THRUST]
+        wheel[4] = ch[w, L.C_RESISTANCE]
+        wheel[5] = ch[w, L.C_MOTOR]
+        wheel[6] = ch[w, L.C_BRAKE]
+        wheel[7] = ch[w, L.C_OMEGA]
+        wheel[8] = ch[w, L.C_REGIME]
+
+
+@jit
+def check_events(b, dt, rp, ss, spinning, any_driven):
+    """The run's end after a step: at the end of the path (completed), or stuck for ``stuck_time``."""
+    if any_driven and spinning and abs(ss[b, L.V]) < rp[b, L.STUCK_SPEED]:
+        ss[b, L.STUCK_FOR] += dt
+    else:
+        ss[b, L.STUCK_FOR] = 0.0
+    if ss[b, L.X] >= rp[b, L.END]:
+        ss[b, L.TERMINATION] = L.TERM_COMPLETED
+        ss[b, L.ACTIVE] = 0.0
+    elif ss[b, L.STUCK_FOR] >= rp[b, L.STUCK_TIME] - 1e-9:
+        ss[b, L.TERMINATION] = L.TERM_STUCK
+        ss[b, L.STUCK_POSITION] = ss[b, L.X]
+        ss[b, L.ACTIVE] = 0.0
+
+
+@jit
+def run_rover(at_step_start, linearised, forces, b, k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist,
+              pspeed, spos, sdur, ss, omega, aw, rr, rw):
+    """Advance rover b from its committed state up to step ``k_end`` (or its end) with the given wheel law."""
+    nw = int(rp[b, L.NWHEELS])
+    na = int(rp[b, L.NAXLES])
+    dt = rp[b, L.DT]
+    ch = np.zeros((nw, L.N_CH))
+    cr = np.zeros(L.N_CR)
+    axle_load = np.zeros(na)
+    axle_active = np.zeros(na, dtype=np.bool_)
+    q0s = np.zeros(nw)
+    diag = np.zeros(nw)
+    hold = np.zeros(nw)
+    radius = np.zeros(nw)
+    lw = np.zeros((nw, L.N_LW))
+    # the Wong-Reece node fields: a rover on the white paper's model never touches them
+    field = np.zeros((nw, N_WRF, MAX_NODES if rp[b, L.MODEL] == L.MODEL_WONG_REECE else 1))
+    record = rp[b, L.RECORD] > 0.0
+    every = int(rp[b, L.RECORD_EVERY])
+    last = int(rp[b, L.NSTEPS])
+    stop = k_end if k_end < last else last
+    k = int(ss[b, L.STEP])
+    while k < stop and ss[b, L.ACTIVE] > 0.0:
+        advance(at_step_start, linearised, forces, b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed,
+                spos, sdur, ss, omega, aw, ch, cr, axle_load, axle_active, q0s, diag, hold, radius, lw, field)
+        code = status(cr, ch, nw)
+        if code != 0:
+            ss[b, L.STATUS] = code
+            ss[b, L.STATUS_STEP] = k
+            ss[b, L.ACTIVE] = 0.0
+            ss[b, L.TERMINATION] = L.TERM_FAILED
+            break
+        commit(b, k, dt, ss, cr)
+        spinning, any_driven = add_sums(b, dt, wp, omega, aw, ch)
+        if record and k % every == 0 and k // every < rr.shape[1]:
+            record_row(b, k // every, rp, tdist, telev, ss, aw, ch, cr, rr, rw)
+        k += 1
+        ss[b, L.STEP] = k
+        check_events(b, dt, rp, ss, spinning, any_driven)
+    if k >= last:
+        ss[b, L.ACTIVE] = 0.0
