@@ -25,7 +25,7 @@ from pathlib import Path
 from numba import njit
 from numba.core import caching, config
 
-__all__ = ["jit", "kernel_sources", "kernel_stamp", "KernelCacheLocator"]
+__all__ = ["jit", "inlined", "kernel_sources", "kernel_stamp", "KernelCacheLocator"]
 
 _PACKAGE_ROOT = Path(__file__).resolve().parent.parent    # src/terramech
 _KERNEL = Path(__file__).resolve().parent                 # src/terramech/kernel
@@ -151,3 +151,9 @@ jit = functools.partial(njit, cache=True, error_model="numpy")
 """``numba.njit`` as the kernel compiles: cached under :func:`kernel_stamp`, numpy's error model (a
 division by zero gives inf or nan instead of raising; the step's status check turns any non-finite state
 into an error)."""
+
+inlined = jit(inline="always")
+""":data:`jit` for a phase of the step: inlined into its caller by numba (as one function, like one body).
+
+A compiled call that passes the kernel's arrays costs a copy of every array's shape, strides and pointer;
+inlining the step's phases makes the split into functions free (measured in benchmarks/bench_sim.py)."""

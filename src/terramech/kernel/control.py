@@ -7,7 +7,7 @@ Floats transcriptions of :mod:`terramech.sim.control` (``available_torque``,
 from __future__ import annotations
 
 from . import layout as L
-from ._cache import jit
+from ._cache import inlined, jit
 from .terrain import index_right
 
 __all__ = ["drive_line", "drive_line_slope", "target_speed", "control"]
@@ -34,7 +34,7 @@ def drive_line_slope(stall, omega, top, power):
     return -stall / top if (omega > 0.0 and omega < top) else 0.0
 
 
-@jit
+@inlined
 def target_speed(x, v, dt, hold_speed, stop_index, timer, stop_position, stop_duration, profile_distance,
                  profile_speed, profile_count):
     """The profile's speed at x, or 0 at a stop: (target, stop_index, timer) after this step.
@@ -55,7 +55,7 @@ def target_speed(x, v, dt, hold_speed, stop_index, timer, stop_position, stop_du
     return profile_speed[index_right(profile_distance, profile_count, x)], stop_index, timer
 
 
-@jit
+@inlined
 def control(b, x, v, dt, rp, wp, pdist, pspeed, spos, sdur, ss, omega, ch):
     """Stops, PI control with anti-windup and brakes of rover b: each wheel's demand and brake into ``ch``.
 
@@ -72,17 +72,16 @@ def control(b, x, v, dt, rp, wp, pdist, pspeed, spos, sdur, ss, omega, ch):
     high = error > 0.0
     low = error < 0.0
     for w in range(ch.shape[0]):
-        wheel = wp[b, w]
-        if wheel[L.W_COUNT] == 0.0:
+        if wp[b, w, L.W_COUNT] == 0.0:
             continue
-        stall = wheel[L.W_STALL]
-        brake_max = wheel[L.W_BRAKE]
+        stall = wp[b, w, L.W_STALL]
+        brake_max = wp[b, w, L.W_BRAKE]
         demand = 0.0 if u < 0.0 else (stall if u > stall else u)
         brake = 0.0 if -u < 0.0 else (brake_max if -u > brake_max else -u)
         if parking:
             brake = brake_max
             demand = 0.0
-        available = drive_line(stall, omega[b, w], wheel[L.W_TOP], wheel[L.W_POWER])
+        available = drive_line(stall, omega[b, w], wp[b, w, L.W_TOP], wp[b, w, L.W_POWER])
         if stall > 0.0 and not u >= available:
             high = False
         if not -u >= brake_max:

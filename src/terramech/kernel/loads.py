@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import math
 
-from ._cache import jit
+from ._cache import inlined
 
 __all__ = ["axle_loads"]
 
 
-@jit
+@inlined
 def axle_loads(fz, moment, axle_offset, axle_stiffness, n_axles, active, loads):
     """Axle loads of the rigid chassis on springs with lift-off (vehicle.normal_loads), into ``loads``.
 

@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from . import layout as L
-from ._cache import jit
+from ._cache import inlined, jit
 from .step import advance
 from .terrain import interp
 from .wong_reece import MAX_NODES, N_WRF
@@ -23,7 +23,7 @@ from .wong_reece import MAX_NODES, N_WRF
 __all__ = ["run_rover", "status", "commit", "add_sums", "record_row", "check_events"]
 
 
-@jit
+@inlined
 def status(cr, ch, nw):
     """0 if the step's state is finite, else the code of the first non-finite quantity (STATUS_QUANTITY)."""
     if not math.isfinite(cr[L.R_V]):
@@ -43,7 +43,7 @@ def status(cr, ch, nw):
     return 0
 
 
-@jit
+@inlined
 def commit(b, k, dt, ss, cr):
     """The step's new rover state (cr) becomes rover b's (ss) after step k."""
     ss[b, L.X] = cr[L.R_X]
@@ -58,7 +58,7 @@ def commit(b, k, dt, ss, cr):
     ss[b, L.DURATION] = (k + 1) * dt
 
 
-@jit
+@inlined
 def add_sums(b, dt, wp, omega, aw, ch):
     """The step's wheel rates and entry angles, and its energies and counts added to the sums of rover b.
 
@@ -68,26 +68,25 @@ def add_sums(b, dt, wp, omega, aw, ch):
     spinning = True
     any_driven = False
     for w in range(ch.shape[0]):
-        sums = aw[b, w]
         omega[b, w] = ch[w, L.C_OMEGA]
-        sums[L.WR_ENTRY] = ch[w, L.C_ENTRY]
-        sums[L.E_BATTERY] += ch[w, L.C_P_BATTERY] * dt
-        sums[L.E_MOTOR] += ch[w, L.C_P_MOTOR] * dt
-        sums[L.E_SLIP] += ch[w, L.C_P_SLIP] * dt
-        sums[L.E_COMPACTION] += ch[w, L.C_P_COMPACTION] * dt
-        sums[L.E_BULLDOZING] += ch[w, L.C_P_BULLDOZING] * dt
-        sums[L.E_ROLLING] += ch[w, L.C_P_ROLLING] * dt
-        sums[L.E_BRAKE] += ch[w, L.C_P_BRAKE] * dt
-        sums[L.SLIP_SUM] += ch[w, L.C_SLIP]
-        sums[L.OVERLOADED] += ch[w, L.C_OVERLOADED]
-        if ch[w, L.C_SINKAGE] > sums[L.MAX_SINKAGE]:
-            sums[L.MAX_SINKAGE] = ch[w, L.C_SINKAGE]
+        aw[b, w, L.WR_ENTRY] = ch[w, L.C_ENTRY]
+        aw[b, w, L.E_BATTERY] += ch[w, L.C_P_BATTERY] * dt
+        aw[b, w, L.E_MOTOR] += ch[w, L.C_P_MOTOR] * dt
+        aw[b, w, L.E_SLIP] += ch[w, L.C_P_SLIP] * dt
+        aw[b, w, L.E_COMPACTION] += ch[w, L.C_P_COMPACTION] * dt
+        aw[b, w, L.E_BULLDOZING] += ch[w, L.C_P_BULLDOZING] * dt
+        aw[b, w, L.E_ROLLING] += ch[w, L.C_P_ROLLING] * dt
+        aw[b, w, L.E_BRAKE] += ch[w, L.C_P_BRAKE] * dt
+        aw[b, w, L.SLIP_SUM] += ch[w, L.C_SLIP]
+        aw[b, w, L.OVERLOADED] += ch[w, L.C_OVERLOADED]
+        if ch[w, L.C_SINKAGE] > aw[b, w, L.MAX_SINKAGE]:
+            aw[b, w, L.MAX_SINKAGE] = ch[w, L.C_SINKAGE]
         regime = int(ch[w, L.C_REGIME])
-        sums[L.REG_ROLL + regime] += 1.0
+        aw[b, w, L.REG_ROLL + regime] += 1.0
         if wp[b, w, L.W_STALL] > 0.0:
             any_driven = True
-            sums[L.DRIVEN_STEPS] += 1.0
-            sums[L.MOTOR_LIMITED] += ch[w, L.C_MOTOR_LIMITED]
+            aw[b, w, L.DRIVEN_STEPS] += 1.0
+            aw[b, w, L.MOTOR_LIMITED] += ch[w, L.C_MOTOR_LIMITED]
             if regime != L.SPIN:
                 spinning = False
     return spinning, any_driven
@@ -99,28 +98,26 @@ def record_row(b, row, rp, tdist, telev, ss, aw, ch, cr, rr, rw):
     energy = 0.0
     for w in range(ch.shape[0]):
         energy += aw[b, w, L.E_BATTERY]
-    out = rr[b, row]
-    out[0] = ss[b, L.DURATION]
-    out[1] = ss[b, L.X]
-    out[2] = interp(ss[b, L.X], tdist[b], telev[b], int(rp[b, L.NPOINTS]))
-    out[3] = ss[b, L.V]
-    out[4] = cr[L.R_TARGET]
-    out[5] = cr[L.R_SLOPE]
-    out[6] = energy
+    rr[b, row, 0] = ss[b, L.DURATION]
+    rr[b, row, 1] = ss[b, L.X]
+    rr[b, row, 2] = interp(ss[b, L.X], tdist[b], telev[b], int(rp[b, L.NPOINTS]))
+    rr[b, row, 3] = ss[b, L.V]
+    rr[b, row, 4] = cr[L.R_TARGET]
+    rr[b, row, 5] = cr[L.R_SLOPE]
+    rr[b, row, 6] = energy
     for w in range(ch.shape[0]):
-        wheel = rw[b, row, w]
-        wheel[0] = ch[w, L.C_LOAD]
-        wheel[1] = ch[w, L.C_SINKAGE]
-        wheel[2] = ch[w, L.C_SLIP]
-        wheel[3] = ch[w, L.C_THRUST]
-        wheel[4] = ch[w, L.C_RESISTANCE]
-        wheel[5] = ch[w, L.C_MOTOR]
-        wheel[6] = ch[w, L.C_BRAKE]
-        wheel[7] = ch[w, L.C_OMEGA]
-        wheel[8] = ch[w, L.C_REGIME]
+        rw[b, row, w, 0] = ch[w, L.C_LOAD]
+        rw[b, row, w, 1] = ch[w, L.C_SINKAGE]
+        rw[b, row, w, 2] = ch[w, L.C_SLIP]
+        rw[b, row, w, 3] = ch[w, L.C_THRUST]
+        rw[b, row, w, 4] = ch[w, L.C_RESISTANCE]
+        rw[b, row, w, 5] = ch[w, L.C_MOTOR]
+        rw[b, row, w, 6] = ch[w, L.C_BRAKE]
+        rw[b, row, w, 7] = ch[w, L.C_OMEGA]
+        rw[b, row, w, 8] = ch[w, L.C_REGIME]
 
 
-@jit
+@inlined
 def check_events(b, dt, rp, ss, spinning, any_driven):
     """The run's end after a step: at the end of the path (completed), or stuck for ``stuck_time``."""
     if any_driven and spinning and abs(ss[b, L.V]) < rp[b, L.STUCK_SPEED]:

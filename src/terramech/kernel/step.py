@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 
 from . import layout as L
-from ._cache import jit
+from ._cache import inlined
 from .control import control, drive_line, drive_line_slope
 from .loads import axle_loads
 from .slip import regularised_slip, sign
@@ -21,7 +21,7 @@ from .terrain import index_right, slope_and_pitch
 __all__ = ["advance", "solve"]
 
 
-@jit
+@inlined
 def solve(linearised, b, rp, wp, omega, ch, v, m, dt, gravity_force, resistance_ahead, resistance_behind, q0s,
           diag, hold, radius, lw, field):
     """Backward Euler by semi-smooth Newton (dynamics._implicit_step): the new speed and wheel rates.
@@ -48,8 +48,7 @@ def solve(linearised, b, rp, wp, omega, ch, v, m, dt, gravity_force, resistance_
         lhs_sum = 0.0
         rhs_sum = 0.0
         for w in range(nw):
-            wheel = wp[b, w]
-            count = wheel[L.W_COUNT]
+            count = wp[b, w, L.W_COUNT]
             if count == 0.0:
                 continue
             r = radius[w]
@@ -60,15 +59,15 @@ def solve(linearised, b, rp, wp, omega, ch, v, m, dt, gravity_force, resistance_
                 ch[w, L.C_OMEGA] = om
                 s, ds_du, ds_dv = regularised_slip(v_new, om * r, floor)
             ch[w, L.C_SLIP] = s
-            thrust, aa, cc, soil_torque, at, ct = linearised(lw[w], field[w], s, ds_du, ds_dv, r)
-            stall = wheel[L.W_STALL]
-            top = wheel[L.W_TOP]
-            power = wheel[L.W_POWER]
+            thrust, aa, cc, soil_torque, at, ct = linearised(lw, field, w, s, ds_du, ds_dv, r)
+            stall = wp[b, w, L.W_STALL]
+            top = wp[b, w, L.W_TOP]
+            power = wp[b, w, L.W_POWER]
             line = drive_line(stall, om, top, power)
             demand = ch[w, L.C_DEMAND]
             g = drive_line_slope(stall, om, top, power) if line < demand else 0.0
             torque = demand if demand <= line else line
-            inertia = wheel[L.W_INERTIA]
+            inertia = wp[b, w, L.W_INERTIA]
             dg = inertia + dt * at - dt * g
             q0 = inertia * omega[b, w] + dt * (torque - g * om) - dt * (soil_torque - at * om + ct * v_new)
             q_now = q0 + dt * ct * v_new
@@ -108,7 +107,7 @@ def solve(linearised, b, rp, wp, omega, ch, v, m, dt, gravity_force, resistance_
     return v_new, pushed, iterations, converged
 
 
-@jit
+@inlined
 def advance(at_step_start, linearised, forces, b, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, pspeed,
             spos, sdur, ss, omega, aw, ch, cr, axle_load, axle_active, q0s, diag, hold, radius, lw, field):
     """One step of rover b from (ss[b], omega[b]); channels into ch (W, N_CH) and cr (N_CR,).
@@ -142,20 +141,19 @@ def advance(at_step_start, linearised, forces, b, rp, ap, wp, tdist, telev, tslo
     resistance_ahead = 0.0
     resistance_behind = 0.0
     for w in range(nw):
-        wheel = wp[b, w]
-        count = wheel[L.W_COUNT]
+        count = wp[b, w, L.W_COUNT]
         if count == 0.0:
             continue
-        a = int(wheel[L.W_AXLE])
+        a = int(wp[b, w, L.W_AXLE])
         load = axle_load[a] / ap[b, a, L.A_WHEELS]
         zone = index_right(zstart[b], nz, x + ap[b, a, L.A_OFFSET]) if nz > 1 else 0
-        brake_max = wheel[L.W_BRAKE]
+        brake_max = wp[b, w, L.W_BRAKE]
         fraction = ch[w, L.C_BRAKE] / brake_max if brake_max > 0.0 else 0.0
-        coefficient = wheel[L.W_ROLLING] + (wheel[L.W_BRAKED_ROLLING] - wheel[L.W_ROLLING]) * fraction
+        coefficient = wp[b, w, L.W_ROLLING] + (wp[b, w, L.W_BRAKED_ROLLING] - wp[b, w, L.W_ROLLING]) * fraction
         leading = (a == na - 1 or a == 0) and bulldoze
-        at_step_start(w, a, na - 1, load, v, omega[b, w], floor, coefficient, leading, rp[b], wheel, soil[b, zone],
-                      aw[b, w, L.WR_ENTRY], ch, lw, field[w])
-        radius[w] = 0.5 * wheel[L.W_DIAMETER]
+        at_step_start(b, w, a, na - 1, load, v, omega[b, w], floor, coefficient, leading, rp, wp, soil, zone, aw, ch,
+                      lw, field)
+        radius[w] = 0.5 * wp[b, w, L.W_DIAMETER]
         hold[w] = dt * ch[w, L.C_BRAKE]
         resistance_ahead += count * ch[w, L.C_AHEAD]
         resistance_behind += count * ch[w, L.C_BEHIND]
@@ -177,23 +175,22 @@ def advance(at_step_start, linearised, forces, b, rp, ap, wp, tdist, telev, tslo
     # --- the new state's forces and torques
     thrust_sum = 0.0
     for w in range(nw):
-        wheel = wp[b, w]
-        count = wheel[L.W_COUNT]
+        count = wp[b, w, L.W_COUNT]
         if count == 0.0:
             continue
         r = radius[w]
         om = ch[w, L.C_OMEGA]
         s, _du, _dv = regularised_slip(v_new, om * r, floor)
         ch[w, L.C_SLIP] = s
-        thrust, soil_torque, slip_power = forces(lw[w], field[w], s, r, om, v_new)
+        thrust, soil_torque, slip_power = forces(lw, field, w, s, r, om, v_new)
         ch[w, L.C_THRUST] = thrust
         ch[w, L.C_SOIL_TORQUE] = soil_torque
         ch[w, L.C_P_SLIP] = slip_power
         thrust_sum += count * ch[w, L.C_THRUST]
-        line = drive_line(wheel[L.W_STALL], om, wheel[L.W_TOP], wheel[L.W_POWER])
+        line = drive_line(wp[b, w, L.W_STALL], om, wp[b, w, L.W_TOP], wp[b, w, L.W_POWER])
         demand = ch[w, L.C_DEMAND]
         ch[w, L.C_MOTOR] = demand if demand <= line else line
-        ch[w, L.C_MOTOR_LIMITED] = 1.0 if (demand > line and wheel[L.W_STALL] > 0.0) else 0.0
+        ch[w, L.C_MOTOR_LIMITED] = 1.0 if (demand > line and wp[b, w, L.W_STALL] > 0.0) else 0.0
     # --- regimes and powers
     regimes_and_powers(b, rp, wp, ch, v_new, total_resistance + gravity_force, thrust_sum)
     for w in range(nw):   # the other wheels of each group: the lead wheel's channels
@@ -214,7 +211,7 @@ def advance(at_step_start, linearised, forces, b, rp, ap, wp, tdist, telev, tslo
     cr[L.R_CAPPED] = 0.0 if converged else 1.0
 
 
-@jit
+@inlined
 def regimes_and_powers(b, rp, wp, ch, v_new, opposing, thrust_sum):
     """Each wheel's regime (torques.classify) and its power channels, into ``ch``.
 
@@ -227,10 +224,9 @@ def regimes_and_powers(b, rp, wp, ch, v_new, opposing, thrust_sum):
     thrust_wins = thrust_sum > opposing
     av = abs(v_new)
     for w in range(ch.shape[0]):
-        wheel = wp[b, w]
-        if wheel[L.W_COUNT] == 0.0:
+        if wp[b, w, L.W_COUNT] == 0.0:
             continue
-        r = 0.5 * wheel[L.W_DIAMETER]
+        r = 0.5 * wp[b, w, L.W_DIAMETER]
         om = ch[w, L.C_OMEGA]
         motor = ch[w, L.C_MOTOR]
         traction = r * ch[w, L.C_MAX_THRUST]
@@ -242,7 +238,7 @@ def regimes_and_powers(b, rp, wp, ch, v_new, opposing, thrust_sum):
             ch[w, L.C_REGIME] = L.ROLL if propels else L.STALL
         p = motor * om
         ch[w, L.C_P_MOTOR] = p
-        ch[w, L.C_P_BATTERY] = (p if p > 0.0 else 0.0) / wheel[L.W_EFFICIENCY]
+        ch[w, L.C_P_BATTERY] = (p if p > 0.0 else 0.0) / wp[b, w, L.W_EFFICIENCY]
         ch[w, L.C_P_COMPACTION] = ch[w, L.C_COMPRESSION] * av
         ch[w, L.C_P_BULLDOZING] = ch[w, L.C_BULLDOZING] * av
         ch[w, L.C_P_ROLLING] = ch[w, L.C_ROLLING] * av

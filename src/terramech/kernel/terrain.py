@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from ._cache import jit
+from ._cache import inlined, jit
 
 __all__ = ["index_right", "interp", "ground", "slope_and_pitch"]
 
@@ -43,7 +43,7 @@ def ground(x, xs, ys, count):
     return (ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j]) * (x - xs[j]) + ys[j]
 
 
-@jit
+@inlined
 def slope_and_pitch(x, distance, elevation, segment_slope, count, rear_offset, front_offset):
     """The slope under the centre of mass at x, and the chassis pitch from the rear to the front axle's ground."""
     segment = index_right(distance, count, x)

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 
 from . import layout as L
-from ._cache import jit
+from ._cache import inlined, jit
 from .slip import sign
 
 __all__ = ["shear_factor", "bracket_and_slope", "wheel_forces", "at_step_start", "linearised", "forces"]
@@ -73,7 +73,7 @@ def wheel_forces(normal_load, diameter, width, rolling_coefficient, grouser_coun
                        math.tan(0.25 * math.pi + 0.5 * friction_angle))
 
 
-@jit
+@inlined
 def soil_answer(normal_load, diameter, width, rolling_coefficient, grouser_count, grouser_height, leading,
                 k_c, k_phi, n, cohesion, friction_angle, unit_weight, shear_modulus, N_q, N_c, N_gamma, K_c,
                 K_gamma, tan_phi, tan_rupture, tan_passive):
@@ -125,21 +125,23 @@ def soil_answer(normal_load, diameter, width, rolling_coefficient, grouser_count
 # --------------------------------------------------------------------------- the law in the implicit step
 
 
-@jit
-def at_step_start(w, axle, last_axle, load, v, om, floor, coefficient, leading, model_row, wheel, soil, entry,
-                  ch, lw, field):
+@inlined
+def at_step_start(b, w, axle, last_axle, load, v, om, floor, coefficient, leading, rp, wp, soil, zone, aw, ch,
+                  lw, field):
     """The soil's answer at the step's load (eqs. 7-27) into ``ch[w]``, and the wheel's law state into ``lw[w]``.
 
     Both end axles' bulldozing is computed as if leading (decision D13): the step decides
-    the direction, and with it which one leads (``C_AHEAD`` / ``C_BEHIND``).  ``soil`` is
-    the row of the zone under the wheel.  (``v``, ``om``, ``floor``, ``model_row``,
-    ``entry`` and ``field`` are the Wong-Reece law's; this one does not need them.)
+    the direction, and with it which one leads (``C_AHEAD`` / ``C_BEHIND``).  ``zone`` is
+    the soil zone under the wheel.  (``v``, ``om``, ``floor``, ``aw`` and ``field`` are
+    for the Wong-Reece law, which shares this signature; this one does not need them.)
     """
     z, length, comp, bull, roll, _total, ideal, most, safe, _alpha, _n_g = soil_answer(
-        load, wheel[L.W_DIAMETER], wheel[L.W_WIDTH], coefficient, wheel[L.W_GROUSERS], wheel[L.W_GROUSER_HEIGHT],
-        leading, soil[L.S_KC], soil[L.S_KPHI], soil[L.S_N], soil[L.S_C], soil[L.S_PHI], soil[L.S_GAMMA],
-        soil[L.S_K], soil[L.S_NQ], soil[L.S_NC], soil[L.S_NGAMMA], soil[L.S_KCB], soil[L.S_KGAMMA],
-        soil[L.S_TAN_PHI], soil[L.S_TAN_RUPTURE], soil[L.S_TAN_PASSIVE])
+        load, wp[b, w, L.W_DIAMETER], wp[b, w, L.W_WIDTH], coefficient, wp[b, w, L.W_GROUSERS],
+        wp[b, w, L.W_GROUSER_HEIGHT], leading, soil[b, zone, L.S_KC], soil[b, zone, L.S_KPHI],
+        soil[b, zone, L.S_N], soil[b, zone, L.S_C], soil[b, zone, L.S_PHI], soil[b, zone, L.S_GAMMA],
+        soil[b, zone, L.S_K], soil[b, zone, L.S_NQ], soil[b, zone, L.S_NC], soil[b, zone, L.S_NGAMMA],
+        soil[b, zone, L.S_KCB], soil[b, zone, L.S_KGAMMA], soil[b, zone, L.S_TAN_PHI],
+        soil[b, zone, L.S_TAN_RUPTURE], soil[b, zone, L.S_TAN_PASSIVE])
     ch[w, L.C_LOAD] = load
     ch[w, L.C_SINKAGE] = z
     ch[w, L.C_COMPRESSION] = comp
@@ -154,20 +156,20 @@ def at_step_start(w, axle, last_axle, load, v, om, floor, coefficient, leading, 
     ch[w, L.C_LENGTH] = length
     lw[w, LW_IDEAL] = ideal
     lw[w, LW_LENGTH] = length
-    lw[w, LW_SHEAR] = soil[L.S_K]
+    lw[w, LW_SHEAR] = soil[b, zone, L.S_K]
 
 
-@jit
-def linearised(state, field, s, ds_du, ds_dv, r):
+@inlined
+def linearised(lw, field, w, s, ds_du, ds_dv, r):
     """H(s) of eq. (23)/(26) and the torque r H at a Newton iterate, with their slopes in (omega, V).
 
     ``state`` is the wheel's ``lw`` row; ``ds_du`` and ``ds_dv`` the slip's derivatives
     in the rim speed u = omega r and in V.  Returns (thrust, dH/domega / r, dH/dV,
     torque, dT/domega / r, dT/dV) as the step's Newton solve takes them.
     """
-    ideal = state[LW_IDEAL]
-    length = state[LW_LENGTH]
-    shear = state[LW_SHEAR]
+    ideal = lw[w, LW_IDEAL]
+    length = lw[w, LW_LENGTH]
+    shear = lw[w, LW_SHEAR]
     bracket, factor_slope = bracket_and_slope(abs(s) * length / shear)
     thrust = ideal * (sign(s) * bracket)
     slope_h = ideal * factor_slope * (length / shear)
@@ -176,8 +178,8 @@ def linearised(state, field, s, ds_du, ds_dv, r):
     return thrust, aa, cc, r * thrust, r * aa, r * cc
 
 
-@jit
-def forces(state, field, s, r, om, v):
+@inlined
+def forces(lw, field, w, s, r, om, v):
     """The new state's thrust, soil torque and slip power H (omega r - V) at slip s."""
-    thrust = state[LW_IDEAL] * shear_factor(s, state[LW_LENGTH], state[LW_SHEAR])
+    thrust = lw[w, LW_IDEAL] * shear_factor(s, lw[w, LW_LENGTH], lw[w, LW_SHEAR])
     return thrust, r * thrust, thrust * (om * r - v)

@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 from . import layout as L
-from ._cache import jit
+from ._cache import inlined, jit
 from .slip import regularised_slip
 
 __all__ = ["wr_wheel", "wr_shear", "wr_nodes", "wr_state_parameters", "wr_load", "at_step_start", "linearised",
@@ -317,33 +317,35 @@ def wr_shear(field, count, t1, slip, r, r_s, K, b):
 LW_THETA1, LW_COUNT, LW_RS, LW_K, LW_B, LW_MIRROR = range(6)
 
 
-@jit
-def at_step_start(w, axle, last_axle, load, v, om, floor, coefficient, leading, model_row, wheel, soil, entry,
-                  ch, lw, field):
+@inlined
+def at_step_start(b, w, axle, last_axle, load, v, om, floor, coefficient, leading, rp, wp, soil, zone, aw, ch,
+                  lw, field):
     """A Wong-Reece wheel at the start of a step: its entry angle and frozen stress field, and its channels.
 
     The entry angle is solved at the step's load and the slip the wheel starts the step
-    with, from the last step's angle ``entry``; the normal stress on the nodes then stays
-    for the step (decision D20).  The soil's resistance (the normal stress's horizontal
-    part) is the Coulomb resistance of the implicit step, with the wheel's rolling
-    friction (eq. 15); there is no bulldozing term (``leading`` and the axles are the
-    white paper's).  ``model_row`` is the rover's RP row (the model's options), ``soil``
-    the zone's row, ``field`` this wheel's node field.
+    with, from the last step's angle (``aw[b, w, WR_ENTRY]``); the normal stress on the
+    nodes then stays for the step (decision D20).  The soil's resistance (the normal
+    stress's horizontal part) is the Coulomb resistance of the implicit step, with the
+    wheel's rolling friction (eq. 15); there is no bulldozing term (``leading`` and the
+    axles are the white paper's).  The model's options are rover b's RP columns WR_*.
     """
-    diameter = wheel[L.W_DIAMETER]
-    width = wheel[L.W_WIDTH]
+    diameter = wp[b, w, L.W_DIAMETER]
+    width = wp[b, w, L.W_WIDTH]
+    grouser_height = wp[b, w, L.W_GROUSER_HEIGHT]
     r = 0.5 * diameter
     s0, _du, _dv = regularised_slip(v, om * r, floor)
     # a wheel moving backwards is the mirror image of one moving forwards: (V, omega) -> (-V, -omega) turns s
     # into -s and every force and torque into its negative
     mirror = -1.0 if v < 0.0 else 1.0
     s0 = mirror * s0
-    r_s = r + model_row[L.WR_LAMBDA] * wheel[L.W_GROUSER_HEIGHT]
-    K = soil[L.S_K]
+    r_s = r + rp[b, L.WR_LAMBDA] * grouser_height
+    K = soil[b, zone, L.S_K]
+    cohesion = soil[b, zone, L.S_C]
+    theta2 = rp[b, L.WR_THETA2]
     t1, z, _ft, rs, _tq, _emb, count = wr_wheel(
-        load, s0, diameter, width, wheel[L.W_GROUSER_HEIGHT], soil[L.S_KC], soil[L.S_KPHI], soil[L.S_N], soil[L.S_C],
-        soil[L.S_PHI], K, model_row[L.WR_A0], model_row[L.WR_A1], model_row[L.WR_THETA2], model_row[L.WR_N1],
-        model_row[L.WR_LYASKO] > 0.0, model_row[L.WR_LAMBDA], entry, field)
+        load, s0, diameter, width, grouser_height, soil[b, zone, L.S_KC], soil[b, zone, L.S_KPHI],
+        soil[b, zone, L.S_N], cohesion, soil[b, zone, L.S_PHI], K, rp[b, L.WR_A0], rp[b, L.WR_A1], theta2,
+        rp[b, L.WR_N1], rp[b, L.WR_LYASKO] > 0.0, rp[b, L.WR_LAMBDA], aw[b, w, L.WR_ENTRY], field[w])
     lw[w, LW_THETA1] = t1
     lw[w, LW_COUNT] = count
     lw[w, LW_MIRROR] = mirror
@@ -351,9 +353,10 @@ def at_step_start(w, axle, last_axle, load, v, om, floor, coefficient, leading, 
     lw[w, LW_K] = K
     lw[w, LW_B] = width
     # the most torque the soil resists at this load: full slip on the same field
-    most_torque = wr_shear(field, count, t1, 1.0, r, r_s, K, width)[2] if count > 0 else 0.0
-    length = r * (t1 - max(model_row[L.WR_THETA2], -t1))
-    bearing = soil[L.S_C] * soil[L.S_NC] + soil[L.S_GAMMA] * (z * soil[L.S_NQ] + 0.5 * width * soil[L.S_NGAMMA])
+    most_torque = wr_shear(field[w], count, t1, 1.0, r, r_s, K, width)[2] if count > 0 else 0.0
+    length = r * (t1 - max(theta2, -t1))
+    bearing = cohesion * soil[b, zone, L.S_NC] + soil[b, zone, L.S_GAMMA] * (
+        z * soil[b, zone, L.S_NQ] + 0.5 * width * soil[b, zone, L.S_NGAMMA])
     safe = length * width * bearing                     # eq. (11) on this model's contact
     roll = (load if load > 0.0 else 0.0) * coefficient  # eq. (15)
     ch[w, L.C_LOAD] = load
@@ -371,28 +374,28 @@ def at_step_start(w, axle, last_axle, load, v, om, floor, coefficient, leading, 
     ch[w, L.C_LENGTH] = length
 
 
-@jit
-def linearised(state, field, s, ds_du, ds_dv, r):
+@inlined
+def linearised(lw, field, w, s, ds_du, ds_dv, r):
     """The shear's force and torque on the step's frozen field at a Newton iterate, with their slopes.
 
     As the white paper's :func:`terramech.kernel.white_paper.linearised`: (thrust,
     dH/domega / r, dH/dV, torque, dT/domega / r, dT/dV).
     """
-    mirror = state[LW_MIRROR]
-    thrust, slope_h, soil_torque, slope_t = wr_shear(field, int(state[LW_COUNT]), state[LW_THETA1], mirror * s, r,
-                                                     state[LW_RS], state[LW_K], state[LW_B])
+    mirror = lw[w, LW_MIRROR]
+    thrust, slope_h, soil_torque, slope_t = wr_shear(field[w], int(lw[w, LW_COUNT]), lw[w, LW_THETA1], mirror * s, r,
+                                                     lw[w, LW_RS], lw[w, LW_K], lw[w, LW_B])
     thrust *= mirror          # the slopes d/ds keep their sign: mirror * mirror = 1
     soil_torque *= mirror
     return (thrust, slope_h * ds_du * r, -slope_h * ds_dv, soil_torque, slope_t * ds_du * r,
             -slope_t * ds_dv)
 
 
-@jit
-def forces(state, field, s, r, om, v):
+@inlined
+def forces(lw, field, w, s, r, om, v):
     """The new state's thrust, soil torque and slip power (torque in minus the shear's work on the rover)."""
-    mirror = state[LW_MIRROR]
-    f_t, _df, t_s, _dt = wr_shear(field, int(state[LW_COUNT]), state[LW_THETA1], mirror * s, r, state[LW_RS],
-                                  state[LW_K], state[LW_B])
+    mirror = lw[w, LW_MIRROR]
+    f_t, _df, t_s, _dt = wr_shear(field[w], int(lw[w, LW_COUNT]), lw[w, LW_THETA1], mirror * s, r, lw[w, LW_RS],
+                                  lw[w, LW_K], lw[w, LW_B])
     thrust = mirror * f_t
     torque = mirror * t_s
     return thrust, torque, torque * om - thrust * v
