@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import kernel as k
+from .channels import ENERGY_TERMS
 from .terrain import SOIL_FIELDS
 from .torques import REGIMES
 
@@ -301,8 +302,6 @@ def _raise_failures(packed: Packed, ss) -> None:
 
 def summarise(packed: Packed, ss, omega, aw) -> list[dict]:
     """Every rover's summary (the keys of ``summary.json``) from the kernel's final state and sums."""
-    from .simulation import ENERGY_TERMS
-
     out = []
     term_index = {"slip": k.E_SLIP, "compaction": k.E_COMPACTION, "bulldozing": k.E_BULLDOZING,
                   "rolling": k.E_ROLLING, "brake": k.E_BRAKE}
@@ -337,8 +336,6 @@ def summary_dict(*, termination, distance, duration, battery, motor, losses, max
                  regime_steps, overloaded, stuck_position, final_speed, kinetic, potential, motor_limited,
                  driven_steps, capped, iterations, steps) -> dict:
     """One run's summary from its sums (shared by the kernel and the numpy reference loop)."""
-    from .simulation import ENERGY_TERMS
-
     losses = dict(losses)
     losses["drive"] = battery - motor
     stored = kinetic + potential

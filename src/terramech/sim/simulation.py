@@ -12,21 +12,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .batch import pack, run_packed, summarise, summary_dict, timeseries
+from .batch import step_count as _step_count
+from .channels import ENERGY_TERMS, ROVER_CHANNELS, WHEEL_CHANNELS
 from .dynamics import BatchModel, State, step
 from .torques import REGIMES
 
 __all__ = ["SimulationSettings", "BatchResult", "simulate", "simulate_reference", "WHEEL_CHANNELS", "ENERGY_TERMS"]
 
-# per-wheel channels recorded in the timeseries, with their units
-WHEEL_CHANNELS = {
-    "normal_load": "N", "sinkage": "m", "slip": "-", "tractive_force": "N", "resistance": "N",
-    "motor_torque": "N m", "brake_torque": "N m", "angular_speed": "rad/s", "regime": "-",
-}
-ROVER_CHANNELS = {
-    "time": "s", "position": "m", "elevation": "m", "speed": "m/s", "target_speed": "m/s", "slope": "rad",
-    "energy": "J",
-}
-ENERGY_TERMS = ("slip", "compaction", "bulldozing", "rolling", "brake")
 
 
 @dataclass(frozen=True)
@@ -66,8 +59,6 @@ def simulate(model: BatchModel, settings: SimulationSettings, *, progress=None) 
     ``progress(fraction)`` is called between chunks of steps with the smallest fraction of
     its path a running rover has driven, and at the end with the fraction driven.
     """
-    from .batch import pack, run_packed, summarise, timeseries
-
     b, w = model.wheel.diameter.shape
     if settings.record:
         _check_recording_size(-(-step_count(settings) // settings.record_every), b, w)
@@ -82,9 +73,7 @@ def simulate(model: BatchModel, settings: SimulationSettings, *, progress=None) 
 
 def step_count(settings: SimulationSettings) -> int:
     """Steps of a run of these settings."""
-    from .batch import step_count as count
-
-    return count(settings.time_limit, settings.time_step)
+    return _step_count(settings.time_limit, settings.time_step)
 
 
 def simulate_reference(model: BatchModel, settings: SimulationSettings) -> BatchResult:
@@ -93,8 +82,6 @@ def simulate_reference(model: BatchModel, settings: SimulationSettings) -> Batch
     Every rover steps in lockstep (a finished one is frozen); far slower than
     :func:`simulate`, and only for tests and benchmarks.
     """
-    from .batch import summary_dict
-
     if any(m.is_wong_reece for m in model.wheel_models):
         raise NotImplementedError("simulate_reference runs the white paper's wheel model only; the Wong-Reece "
                                   "model runs in the compiled kernel (simulate)")
