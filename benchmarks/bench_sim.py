@@ -20,7 +20,12 @@ from ``time.process_time``; wall time is ``time.perf_counter``.  What it measure
    with 1 thread and with every thread (the wall time should fall), and the time spent
    reading and validating the configs;
 5. **batch, kernel / numpy**: the same rovers on one shared terrain for
-   ``--batch-seconds``, kernel against the numpy reference loop.
+   ``--batch-seconds``, kernel against the numpy reference loop;
+6. **Wong-Reece traverse**: the default scenario on the Wong-Reece wheel model,
+   simulated seconds per CPU-second, median of ``--rounds``;
+7. with ``--baseline SRC`` (the ``src`` directory of another checkout, e.g. main's):
+   the single run, the batch (one thread) and the Wong-Reece traverse of both codes,
+   each in a fresh process, alternating which goes first, and the ratios.
 """
 
 from __future__ import annotations
@@ -188,6 +193,63 @@ def batch_ratio(size: int, seconds: float, rounds: int) -> dict:
             "kernel_over_numpy_median": statistics.median(ratios), "kernel_over_numpy_min": min(ratios)}
 
 
+def wong_reece_traverse(rounds: int) -> dict:
+    from terramech.config import batch_model, load_scenario
+    from terramech.sim import simulate
+
+    config, label = load_scenario("apollo15-traverse", ['model.wheel="wong-reece"'])
+    model, settings = batch_model([config], label)
+    simulate(model, settings)  # compiled and loaded
+    per_cpu = []
+    for _ in range(rounds):
+        result, _wall, cpu = timed(lambda: simulate(model, settings))
+        per_cpu.append(result.summary[0]["duration"] / cpu)
+    return {"simulated_s": result.summary[0]["duration"], "realtime_per_cpu_s_median": statistics.median(per_cpu),
+            "rounds_per_cpu_s": per_cpu}
+
+
+def worker(figure: str, rounds: int, size: int, seconds: float, seed: int) -> dict:
+    """One figure in this process, for ``--baseline``: the same code paths as the main figures."""
+    import numba
+
+    numba.set_num_threads(1)
+    if figure == "single":
+        return {"value": single_run(rounds)["realtime_per_cpu_s_median"]}
+    if figure == "wong_reece":
+        return {"value": wong_reece_traverse(rounds)["realtime_per_cpu_s_median"]}
+    import terramech as tm
+
+    runs = batch_runs(size, seconds, seed)
+    tm.run_batch(runs[:16])
+    values = []
+    for _ in range(rounds):
+        results, _wall, cpu = timed(lambda: tm.run_batch(runs))
+        values.append(sum(x["summary"]["duration"] for x in results) / cpu)
+    return {"value": statistics.median(values)}
+
+
+def against(baseline: str, rounds: int, size: int, seconds: float, seed: int) -> dict:
+    """The main figures of this checkout and of ``baseline`` (a src directory), alternating fresh processes."""
+    here = str(Path(__file__).resolve().parents[1] / "src")
+    out = {}
+    for figure in ("single", "batch", "wong_reece"):
+        values = {"baseline": [], "this": []}
+        for r in range(rounds):
+            order = (("baseline", baseline), ("this", here)) if r % 2 == 0 else (("this", here),
+                                                                                 ("baseline", baseline))
+            for label, src in order:
+                env = {**os.environ, "PYTHONPATH": src}
+                done = subprocess.run([sys.executable, __file__, "--worker", figure, "--rounds", "3",
+                                       "--batch", str(size), "--batch-seconds", str(seconds), "--seed", str(seed)],
+                                      env=env, check=True, capture_output=True, text=True)
+                values[label].append(json.loads(done.stdout.strip().splitlines()[-1])["value"])
+        ratios = [a / b for a, b in zip(values["this"], values["baseline"])]
+        out[figure] = {"this_median": statistics.median(values["this"]),
+                       "baseline_median": statistics.median(values["baseline"]),
+                       "ratio_median": statistics.median(ratios), "ratio_min": min(ratios), "rounds": values}
+    return out
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=5)
@@ -198,7 +260,13 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=2026)
     parser.add_argument("--no-compile", action="store_true", help="skip the fresh-interpreter compile timing")
     parser.add_argument("--json", metavar="PATH", help="also write the figures as JSON to PATH")
+    parser.add_argument("--baseline", metavar="SRC", help="also measure the src directory of another checkout")
+    parser.add_argument("--baseline-rounds", type=int, default=3)
+    parser.add_argument("--worker", choices=("single", "batch", "wong_reece"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.worker:
+        print(json.dumps(worker(args.worker, args.rounds, args.batch, args.batch_seconds, args.seed)))
+        return 0
     figures = {"machine": machine(), "date": time.strftime("%Y-%m-%d")}
     if not args.no_compile:
         figures["compile"] = compile_times()
@@ -206,6 +274,10 @@ def main(argv=None) -> int:
     figures["one_rover_kernel_vs_numpy"] = one_rover_ratio(args.numpy_seconds, max(3, args.rounds // 2))
     figures["batch"] = batch_throughput(args.batch, args.batch_seconds, max(3, args.rounds // 2), args.seed)
     figures["batch_kernel_vs_numpy"] = batch_ratio(args.batch, args.numpy_batch_seconds, 3)
+    figures["wong_reece_traverse"] = wong_reece_traverse(args.rounds)
+    if args.baseline:
+        figures["against_baseline"] = against(args.baseline, args.baseline_rounds, args.batch, args.batch_seconds,
+                                              args.seed)
     m, c = figures["machine"], figures.get("compile")
     print(f"machine: {m['cpu']}, {m['cores']} CPUs, load {m['load_average_1min_at_start']}; Python {m['python']}, "
           f"numpy {m['numpy']}, numba {m['numba']} ({m['threads']} threads)")
@@ -214,7 +286,7 @@ def main(argv=None) -> int:
               f"{c['cached_first_run_wall_s']:.2f} s (whole process; import alone {c['import_wall_s']:.2f} s)")
     s = figures["single_run"]
     print(f"default scenario ({s['simulated_s']:.0f} s simulated): {s['realtime_per_cpu_s_median']:.0f}x real time "
-          f"per CPU-second, {s['realtime_per_wall_s_median']:.0f}x per wall second (medians; target >= 5000x)")
+          f"per CPU-second, {s['realtime_per_wall_s_median']:.0f}x per wall second (medians; target >= 10 000x)")
     o = figures["one_rover_kernel_vs_numpy"]
     print(f"one rover, kernel / numpy: {o['kernel_over_numpy_median']:.0f}x (median; "
           f"min {o['kernel_over_numpy_min']:.0f}x; numpy {o['numpy_realtime_per_cpu_s_median']:.1f}x real time; "
@@ -223,7 +295,7 @@ def main(argv=None) -> int:
     for key in sorted(k for k in b if k.startswith("threads_") and k.endswith("cpu_s_median")):
         n = key.split("_")[1]
         print(f"batch of {b['rovers']} different rovers, {n} thread(s): {b[key]:.0f} rover-s per CPU-second, "
-              f"{b[f'threads_{n}_rover_s_per_wall_s_median']:.0f} per wall second (target >= 10 000 per CPU-s)")
+              f"{b[f'threads_{n}_rover_s_per_wall_s_median']:.0f} per wall second (target >= 15 000 per CPU-s)")
     if "wall_speedup_all_threads_over_one_median" in b:
         print(f"  wall time, all threads over one: {b['wall_speedup_all_threads_over_one_median']:.2f}x faster; "
               f"reading and validating the {b['rovers']} configs: {b['config_setup_cpu_s']:.1f} CPU-s")
@@ -231,6 +303,12 @@ def main(argv=None) -> int:
     print(f"batch of {r['rovers']}, kernel / numpy: {r['kernel_over_numpy_median']:.0f}x (median; min "
           f"{r['kernel_over_numpy_min']:.0f}x; numpy {r['numpy_rover_s_per_cpu_s_median']:.0f} rover-s per CPU-s; "
           "target >= 2x)")
+    w = figures["wong_reece_traverse"]
+    print(f"default scenario on Wong-Reece ({w['simulated_s']:.0f} s simulated): {w['realtime_per_cpu_s_median']:.0f}x "
+          "real time per CPU-second (median; target >= 2000x)")
+    for figure, v in figures.get("against_baseline", {}).items():
+        print(f"against the baseline, {figure}: {v['this_median']:.0f} / {v['baseline_median']:.0f} = "
+              f"{v['ratio_median']:.2f}x (median of rounds; min {v['ratio_min']:.2f}x; one thread, CPU time)")
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(figures, indent=2) + "\n", encoding="utf-8")

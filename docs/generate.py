@@ -859,25 +859,39 @@ def bench_sim(ws):
         f"| first run in a fresh interpreter, kernel from the cache | {c['cached_first_run_wall_s']:.2f} s wall "
         f"(import alone {c['import_wall_s']:.2f} s) | |",
         f"| default scenario ({s['simulated_s']:.0f} s simulated), median | **{s['realtime_per_cpu_s_median']:.0f}× "
-        f"real time per CPU-second** ({s['realtime_per_wall_s_median']:.0f}× per wall second) | ≥ 5 000× |",
+        f"real time per CPU-second** ({s['realtime_per_wall_s_median']:.0f}× per wall second) | ≥ 10 000× |",
         f"| one rover, kernel / numpy reference ({o['simulated_s']:.0f} s simulated), median (min) | "
         f"**{o['kernel_over_numpy_median']:.0f}×** ({o['kernel_over_numpy_min']:.0f}×) | ≥ 100× |",
         f"| batch of {batch['rovers']} different rovers × {batch['simulated_s_each']:.0f} s, `run_batch` end to end, "
         f"1 thread | {batch['threads_1_rover_s_per_cpu_s_median']:.0f} rover-s per CPU-second "
-        f"({batch['threads_1_rover_s_per_wall_s_median']:.0f} per wall second) | ≥ 10 000 |",
+        f"({batch['threads_1_rover_s_per_wall_s_median']:.0f} per wall second) | ≥ 15 000 |",
     ]
     if threads > 1:
         lines.append(
             f"| the same, {threads} threads | **{batch[f'threads_{threads}_rover_s_per_cpu_s_median']:.0f} rover-s per "
             f"CPU-second** ({batch[f'threads_{threads}_rover_s_per_wall_s_median']:.0f} per wall second; wall time "
-            f"{batch['wall_speedup_all_threads_over_one_median']:.2f}× shorter than 1 thread) | ≥ 10 000; wall time "
+            f"{batch['wall_speedup_all_threads_over_one_median']:.2f}× shorter than 1 thread) | ≥ 15 000; wall time "
             "falls with threads |")
     lines.append(
         f"| batch of {r['rovers']}, kernel / numpy reference ({r['simulated_s_each']:g} s each), median (min) | "
         f"**{r['kernel_over_numpy_median']:.1f}×** ({r['kernel_over_numpy_min']:.1f}×) | ≥ 2× |")
+    if "wong_reece_traverse" in b:
+        w = b["wong_reece_traverse"]
+        lines.append(f"| default scenario on the Wong–Reece model ({w['simulated_s']:.0f} s simulated), median | "
+                     f"**{w['realtime_per_cpu_s_median']:.0f}× real time per CPU-second** | ≥ 2 000× |")
     lines.append("")
     lines.append(f"Reading and validating the {batch['rovers']} configs took {batch['config_setup_cpu_s']:.1f} "
                  "CPU-seconds of the batch figure.")
+    names = {"single": "default scenario, real time per CPU-second",
+             "batch": f"batch of {batch['rovers']}, 1 thread, rover-s per CPU-second",
+             "wong_reece": "default scenario on Wong–Reece, real time per CPU-second"}
+    if b.get("against_baseline"):
+        lines += ["", "The same figures of this kernel and of the one-file kernel it replaced (one compiled step for "
+                  "both wheel models), each in a fresh process, alternating which runs first, in the same run:", "",
+                  "| figure | this kernel | the one-file kernel | ratio, median of rounds (min) |", "|---|---|---|---|"]
+        for key, v in b["against_baseline"].items():
+            lines.append(f"| {names[key]} | {v['this_median']:.0f} | {v['baseline_median']:.0f} | "
+                         f"{v['ratio_median']:.2f}× ({v['ratio_min']:.2f}×) |")
     return "\n".join(lines)
 
 

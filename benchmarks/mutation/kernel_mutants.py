@@ -29,11 +29,19 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 
+# the quick tests first (the scalar laws against the library, the loop's edges): with -x a caught mutant stops
+# at its first failure; then the step-by-step oracles along whole runs
 TESTS = [
+    "tests/integration/test_kernel.py::test_scalar_wheel_model_equals_the_vectorised_library",
+    "tests/integration/test_kernel.py::test_scalar_slip_bracket_and_slip_equal_the_library",
+    "tests/integration/test_kernel.py::test_scalar_drive_limit_and_its_slope_equal_the_library",
+    "tests/integration/test_kernel.py::test_scalar_axle_loads_equal_the_library_with_lift_off",
+    "tests/integration/test_kernel_wong_reece.py::test_scalar_transcription_equals_the_vectorised_model",
+    "tests/integration/test_kernel_wheel_law.py",
+    "tests/integration/test_kernel_events.py",
     "tests/integration/test_kernel.py",
     "tests/integration/test_kernel_wong_reece.py",
     "tests/integration/test_kernel_wong_reece_oracle.py",
-    "tests/integration/test_kernel_events.py",
 ]
 
 # (id, area, file under src/terramech, original text, mutated text, what the bug is)
@@ -221,7 +229,7 @@ def run_one(mutant, timeout: float) -> dict:
         apply(tree, mutant)
         env = {key: value for key, value in os.environ.items() if not key.startswith("NUMBA_")}
         env.update(PYTHONPATH=str(tree), MPLBACKEND="Agg", NUMBA_CACHE_DIR=str(Path(tmp) / "numba"),
-                   PYTHONDONTWRITEBYTECODE="1")
+                   PYTHONDONTWRITEBYTECODE="1", NUMBA_NUM_THREADS="1")   # one thread: no parallel compile
         try:
             done = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *TESTS],
                                   cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout)

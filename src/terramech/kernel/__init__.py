@@ -36,9 +36,11 @@ from .control import drive_line, drive_line_slope
 from .layout import *  # noqa: F403  (the packed arrays' columns, by name)
 from .loads import axle_loads
 from .slip import regularised_slip
+from .wheel_law import load_from_sinkage, wheel_law
 from .white_paper import bracket_and_slope, shear_factor, wheel_forces
 from .wong_reece import MAX_NODES, N_WRF, wr_shear, wr_wheel
 
 __all__ = ["rovers_by_model", "run_chunk", "run_serial", "run_white_paper", "run_wong_reece", "step_once",
            "drive_line", "drive_line_slope", "axle_loads", "regularised_slip", "bracket_and_slope", "shear_factor",
-           "wheel_forces", "MAX_NODES", "N_WRF", "wr_shear", "wr_wheel", *layout.__all__]
+           "wheel_forces", "wheel_law", "load_from_sinkage", "MAX_NODES", "N_WRF", "wr_shear", "wr_wheel",
+           *layout.__all__]

@@ -55,6 +55,12 @@ N_CR = 11
 # the white paper's (ideal tractive force, contact length, shear modulus) and Wong-Reece's (entry angle, node
 # count, shear radius, shear modulus, width, mirror) share the row
 N_LW = 6
+# --- the batched wheel law (wheel_law.py): each wheel's model options O[i, :] and its outputs OUT[i, :]
+O_A0, O_A1, O_THETA2, O_N1, O_LYASKO, O_LAMBDA, O_BULLDOZE = range(7)
+N_O = 7
+OUT_SINKAGE, OUT_SLIP, OUT_TRACTIVE, OUT_RESISTANCE, OUT_TORQUE, OUT_MAX_TRACTIVE, OUT_LENGTH, OUT_ENTRY, \
+    OUT_LOAD = range(9)
+N_OUT = 9
 # --- recorded rows: rover RR[b, row, :] and wheel RW[b, row, w, :]
 REC_ROVER = ("time", "position", "elevation", "speed", "target_speed", "slope", "energy")
 REC_WHEEL = ("normal_load", "sinkage", "slip", "tractive_force", "resistance", "motor_torque", "brake_torque",
