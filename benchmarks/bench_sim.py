@@ -34,6 +34,7 @@ import argparse
 import json
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -76,9 +77,12 @@ def compile_times() -> dict:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache}
         out = {}
         for label in ("cold", "cached"):
-            start = time.perf_counter()
+            start, children = time.perf_counter(), resource.getrusage(resource.RUSAGE_CHILDREN)
             subprocess.run([sys.executable, "-c", COMPILE_SCRIPT], env=env, check=True)
             out[f"{label}_first_run_wall_s"] = time.perf_counter() - start
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            out[f"{label}_first_run_cpu_s"] = (after.ru_utime + after.ru_stime) - (children.ru_utime
+                                                                                  + children.ru_stime)
         start = time.perf_counter()
         subprocess.run([sys.executable, "-c", "import terramech"], env=env, check=True)
         out["import_wall_s"] = time.perf_counter() - start
@@ -282,8 +286,9 @@ def main(argv=None) -> int:
     print(f"machine: {m['cpu']}, {m['cores']} CPUs, load {m['load_average_1min_at_start']}; Python {m['python']}, "
           f"numpy {m['numpy']}, numba {m['numba']} ({m['threads']} threads)")
     if c:
-        print(f"compile: cold first run {c['cold_first_run_wall_s']:.1f} s, cached first run "
-              f"{c['cached_first_run_wall_s']:.2f} s (whole process; import alone {c['import_wall_s']:.2f} s)")
+        print(f"compile: cold first run {c['cold_first_run_wall_s']:.1f} s ({c['cold_first_run_cpu_s']:.1f} CPU-s), "
+              f"cached first run {c['cached_first_run_wall_s']:.2f} s ({c['cached_first_run_cpu_s']:.2f} CPU-s; "
+              f"whole process; import alone {c['import_wall_s']:.2f} s)")
     s = figures["single_run"]
     print(f"default scenario ({s['simulated_s']:.0f} s simulated): {s['realtime_per_cpu_s_median']:.0f}x real time "
           f"per CPU-second, {s['realtime_per_wall_s_median']:.0f}x per wall second (medians; target >= 10 000x)")

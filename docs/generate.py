@@ -841,6 +841,12 @@ def _bench_sim():
     return _benchmark("bench_sim.json")
 
 
+def _cpu(compile_figures, label):
+    """', N CPU-s' of a first-run figure when the record has it (a loaded machine stretches the wall time)."""
+    cpu = compile_figures.get(f"{label}_first_run_cpu_s")
+    return "" if cpu is None else f", {cpu:.{1 if label == 'cold' else 2}f} CPU-s"
+
+
 @generator("bench-sim", source="benchmarks/results/bench_sim.json")
 def bench_sim(ws):
     b = _bench_sim()
@@ -854,10 +860,10 @@ def bench_sim(ws):
         "",
         "| figure | measured | goal |",
         "|---|---|---|",
-        f"| first run in a fresh interpreter, kernel compiled (cold cache) | {c['cold_first_run_wall_s']:.1f} s wall "
-        "| faster than 20 s |",
-        f"| first run in a fresh interpreter, kernel from the cache | {c['cached_first_run_wall_s']:.2f} s wall "
-        f"(import alone {c['import_wall_s']:.2f} s) | |",
+        f"| first run in a fresh interpreter, kernel compiled (cold cache) | {c['cold_first_run_wall_s']:.1f} s wall"
+        f"{_cpu(c, 'cold')} | faster than 20 s |",
+        f"| first run in a fresh interpreter, kernel from the cache | {c['cached_first_run_wall_s']:.2f} s wall"
+        f"{_cpu(c, 'cached')} (import alone {c['import_wall_s']:.2f} s) | |",
         f"| default scenario ({s['simulated_s']:.0f} s simulated), median | **{s['realtime_per_cpu_s_median']:.0f}× "
         f"real time per CPU-second** ({s['realtime_per_wall_s_median']:.0f}× per wall second) | ≥ 10 000× |",
         f"| one rover, kernel / numpy reference ({o['simulated_s']:.0f} s simulated), median (min) | "

@@ -23,10 +23,10 @@ from numpy.testing import assert_allclose
 
 import terramech as tm
 from terramech import formulas as f
+from terramech import kernel as k
 from terramech.config import batch_model, builtin_scenarios, load_scenario
 from terramech.resistance import evaluate_forces
 from terramech.sim import dynamics
-from terramech import kernel as k
 from terramech.sim.batch import initial_state, pack
 from terramech.sim.vehicle import normal_loads
 

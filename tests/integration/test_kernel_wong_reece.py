@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 import terramech as tm
-from terramech import wong_reece
 from terramech import kernel as kw
+from terramech import wong_reece
 from terramech.kernel import wong_reece as kernel_wr
 from terramech.sim import torques
 from terramech.wong_reece import WongReeceResistance

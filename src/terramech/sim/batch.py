@@ -32,7 +32,7 @@ _ARRAYS = ("rp", "ap", "wp", "tdist", "telev", "tslope", "zstart", "soil", "pdis
 
 @dataclass
 class Packed:
-    """The kernel's parameter arrays for a batch of rovers (see :mod:`terramech.sim.kernel` for the columns)."""
+    """The kernel's parameter arrays for a batch of rovers (see :mod:`terramech.kernel.layout` for the columns)."""
 
     rp: np.ndarray
     ap: np.ndarray

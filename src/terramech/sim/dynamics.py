@@ -1,6 +1,6 @@
 """The numpy reference step: many rovers advance together, one implicit step at a time.
 
-This is the test oracle of the compiled kernel (:mod:`terramech.sim.kernel`), which
+This is the test oracle of the compiled kernel (:mod:`terramech.kernel`), which
 runs every simulation: the same scheme, written with the vectorised formulas of
 :mod:`terramech.formulas`.  State per rover b: horizontal position x[b], speed along
 the ground V[b], PI integrator I[b]; per wheel w: angular speed omega[b, w].
