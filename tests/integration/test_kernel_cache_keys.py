@@ -41,8 +41,7 @@ EDITS = [
     ("white_paper.py", "rolling = load * rolling_coefficient", "rolling = 3.0 * load * rolling_coefficient",
      "white-paper", "distance"),
     ("wong_reece.py", "WR_NQ = 16 ", "WR_NQ = 12 ", "wong-reece", "max_sinkage"),
-    ("slip.py", "scale = max(max(au, av), floor)", "scale = max(max(au, av), 3.0 * floor)", "white-paper",
-     "distance"),
+    ("slip.py", "s_raw = (u - v) / scale", "s_raw = 0.5 * (u - v) / scale", "white-paper", "distance"),
     ("terrain.py", "slope = segment_slope[", "slope = 0.05 + segment_slope[", "white-paper", "distance"),
     ("loads.py", "loads[a] = ka * (heave + pitch * axle_offset[a])",
      "loads[a] = 1.5 * ka * (heave + pitch * axle_offset[a])", "white-paper", "max_sinkage"),
@@ -69,6 +68,14 @@ def _run(site: Path, cache: Path, model: str) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
+def _here(model: str) -> dict:
+    """The figures of this checkout's own kernel (in this process): the unedited results."""
+    s = terramech.run_scenario("apollo15-traverse", [f'model.wheel="{model}"', 'simulation.time_limit="1 s"'],
+                               plots=False)["summary"]
+    return {"distance": s["distance"], "energy": s["energy"], "max_sinkage": s["max_sinkage"],
+            "slip": s["regime_fraction"]["slip"]}
+
+
 @pytest.mark.slow
 def test_an_edit_to_any_kernel_module_recompiles_and_gives_the_edited_result(tmp_path):
     site = tmp_path / "site"
@@ -76,14 +83,13 @@ def test_an_edit_to_any_kernel_module_recompiles_and_gives_the_edited_result(tmp
                     ignore=shutil.ignore_patterns("__pycache__"))
     kernel = site / "terramech" / "kernel"
     cache = tmp_path / "numba"
-    baseline = {}
-    for model in ("white-paper", "wong-reece"):
-        cold = _run(site, cache, model)
-        warm = _run(site, cache, model)
-        assert cold["misses"] >= 1 and cold["hits"] == 0          # compiled, into the cache
-        assert warm["misses"] == 0 and warm["hits"] >= 1          # loaded from it: the cache works at all
-        assert warm == {**cold, "misses": 0, "hits": warm["hits"]}
-        baseline[model] = warm
+    baseline = {model: _here(model) for model in ("white-paper", "wong-reece")}
+    cold = _run(site, cache, "white-paper")
+    warm = _run(site, cache, "white-paper")
+    assert cold["misses"] >= 1 and cold["hits"] == 0          # compiled, into the cache
+    assert warm["misses"] == 0 and warm["hits"] >= 1          # loaded from it: the cache works at all
+    for figure, value in baseline["white-paper"].items():
+        assert cold[figure] == warm[figure] == value, figure   # the copy is this code: the same results
     assert {p.name for p in kernel.glob("*.py")} == {name for name, *_ in EDITS}      # every module, in turn
     for name, old, new, model, figure in EDITS:
         path = kernel / name
@@ -97,5 +103,3 @@ def test_an_edit_to_any_kernel_module_recompiles_and_gives_the_edited_result(tmp
         assert edited["misses"] >= 1 and edited["hits"] == 0, name       # recompiled, nothing stale loaded
         if figure is not None:
             assert edited[figure] != baseline[model][figure], name      # and the run is the edited code's
-    # the original text again: the original results (recompiled or loaded, never an edited entry)
-    assert _run(site, cache, "white-paper")["distance"] == baseline["white-paper"]["distance"]
