@@ -45,7 +45,7 @@ EDITS = [
     ("terrain.py", "slope = segment_slope[", "slope = 0.05 + segment_slope[", "white-paper", "distance"),
     ("loads.py", "loads[a] = ka * (heave + pitch * axle_offset[a])",
      "loads[a] = 1.5 * ka * (heave + pitch * axle_offset[a])", "white-paper", "max_sinkage"),
-    ("control.py", "u = rp[b, L.KP] * error", "u = 0.5 * rp[b, L.KP] * error", "white-paper", "distance"),
+    ("control.py", "line = stall * f\n", "line = 0.5 * stall * f\n", "white-paper", "distance"),
     ("step.py", "cr[L.R_X] = x + dt * v_new * math.cos(slope)", "cr[L.R_X] = x + 2.0 * dt * v_new * math.cos(slope)",
      "white-paper", "distance"),
     ("loop.py", "aw[b, w, L.E_BATTERY] += ch[w, L.C_P_BATTERY] * dt",
