@@ -8,7 +8,7 @@ this script copies ``src/`` to a temporary directory, applies the edit, runs the
 tests there (a fresh numba cache: the kernel recompiles) and records whether a test
 failed (caught) or every test passed (survived).
 
-    python benchmarks/mutation/kernel_mutants.py [--only ID ...] [--json PATH] [--jobs N]
+    python benchmarks/mutation/kernel_mutants.py [--only ID ...] [--json PATH [--resume]] [--jobs N]
 
 Not part of the test run (each mutant recompiles the kernel and runs its tests: about a
 minute).  The table it prints is the one in benchmarks/README.md.
@@ -29,17 +29,12 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 
-# the quick tests first (the scalar laws against the library, the loop's edges): with -x a caught mutant stops
-# at its first failure; then the step-by-step oracles along whole runs
+# the quick tests first (the scalar laws against the library at the top of test_kernel.py, then its step-by-step
+# oracle, the loop's edges): with -x a caught mutant stops at its first failure; the Wong-Reece runs last
 TESTS = [
-    "tests/integration/test_kernel.py::test_scalar_wheel_model_equals_the_vectorised_library",
-    "tests/integration/test_kernel.py::test_scalar_slip_bracket_and_slip_equal_the_library",
-    "tests/integration/test_kernel.py::test_scalar_drive_limit_and_its_slope_equal_the_library",
-    "tests/integration/test_kernel.py::test_scalar_axle_loads_equal_the_library_with_lift_off",
-    "tests/integration/test_kernel_wong_reece.py::test_scalar_transcription_equals_the_vectorised_model",
+    "tests/integration/test_kernel.py",
     "tests/integration/test_kernel_wheel_law.py",
     "tests/integration/test_kernel_events.py",
-    "tests/integration/test_kernel.py",
     "tests/integration/test_kernel_wong_reece.py",
     "tests/integration/test_kernel_wong_reece_oracle.py",
 ]
@@ -246,21 +241,29 @@ def main(argv=None) -> int:
     parser.add_argument("--only", nargs="*", help="run these mutant ids only")
     parser.add_argument("--json", metavar="PATH", help="write the results as JSON")
     parser.add_argument("--jobs", type=int, default=1, help="mutants run at once")
-    parser.add_argument("--timeout", type=float, default=900.0, help="seconds before a mutant counts as caught")
+    parser.add_argument("--timeout", type=float, default=1800.0, help="seconds before a mutant counts as caught")
+    parser.add_argument("--resume", action="store_true", help="keep the results already in --json, run the rest")
     args = parser.parse_args(argv)
-    chosen = [m for m in MUTANTS if not args.only or m[0] in args.only]
+    done = []
+    if args.resume and args.json and Path(args.json).exists():
+        done = json.loads(Path(args.json).read_text(encoding="utf-8"))
+    chosen = [m for m in MUTANTS if (not args.only or m[0] in args.only) and m[0] not in {r["id"] for r in done}]
     for mutant in chosen:      # every original text must be found once before anything runs
         with tempfile.TemporaryDirectory() as tmp:
             target = Path(tmp) / "terramech" / mutant[2]
             target.parent.mkdir(parents=True)
             shutil.copy(ROOT / "src" / "terramech" / mutant[2], target)
             apply(Path(tmp), mutant)
+    results = list(done)
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        results = []
         for result in pool.map(lambda m: run_one(m, args.timeout), chosen):
             results.append(result)
             print(f"{result['status']:8s} {result['id']:24s} {result['seconds']:6.0f} s  {result['detail']}",
                   flush=True)
+            if args.json:          # after every mutant: an interrupted audit keeps what it measured
+                Path(args.json).write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
+    order = {m[0]: i for i, m in enumerate(MUTANTS)}
+    results.sort(key=lambda r: order.get(r["id"], len(order)))
     areas = {}
     for r in results:
         caught, total = areas.get(r["area"], (0, 0))
