@@ -10,7 +10,7 @@ module and overall and lists the surviving mutants.  Run it from the repository 
 
 Scopes: one module of terramech.sim (``control``, ``dynamics``, ``simulation``,
 ``terrain``, ``torques``, ``vehicle``; ``sim`` for all six), ``results`` (sim/results.py),
-``config`` (config.build and config.batch_model only), ``cli-run`` (cli/run.py), ``cli``
+``config`` (config/builder.py: build and batch_model), ``cli-run`` (cli/run.py), ``cli``
 (terramech.cli); ``all`` is sim, results, config and cli.  The numba kernel (sim/kernel.py) is
 never mutated: mutmut replaces every function by a trampoline that picks the mutant
 at call time, and compiled @njit code cannot call such a Python function.  To mutate the
@@ -42,7 +42,7 @@ SIM_MODULES = ("control", "dynamics", "simulation", "terrain", "torques", "vehic
 SCOPES = {
     **{module: [f"terramech.sim.{module}.*"] for module in SIM_MODULES},
     "results": ["terramech.sim.results.*"],
-    "config": ["terramech.config.x_build__mutmut_*", "terramech.config.x_batch_model__mutmut_*"],
+    "config": ["terramech.config.builder.*"],
     "cli-run": ["terramech.cli.run.*"],
     "cli": ["terramech.cli.*"],
 }
