@@ -159,3 +159,29 @@ def test_a_mixed_batch_gives_every_rover_its_alone_result_on_either_law():
     together = tm.run_batch(runs)
     for (scenario, overrides), batch in zip(runs, together):
         assert batch["summary"] == run(overrides, scenario)["summary"]
+
+
+def test_a_stuck_rover_is_stuck_where_it_stands():
+    # a 20 deg climb is beyond this rover's gradeability on the paper's soil: it never moves (its brakes hold it
+    # at the start while the wheels spin), so it is stuck at 0 m, its final position
+    summary = run(['terrain.segments=[{length = "100 m", slope = "20 deg"}]', 'simulation.time_limit="20 s"'])[
+        "summary"]
+    assert summary["termination"] == "stuck"
+    assert summary["stuck_position"] == summary["distance"] == 0.0
+    assert summary["duration"] == pytest.approx(5.0, abs=0.015)   # stuck_time 5 s after the first spinning step
+
+
+def test_a_motor_turned_backwards_draws_nothing_from_the_battery():
+    # rolling backwards at 1 m/s while the controller asks for forward torque: the motor's power T omega is
+    # negative (the wheel drives the motor), and the battery neither gives nor takes (no regeneration): 0 W
+    config, label = load_scenario("apollo15-traverse", [*FLAT, 'controller.target_speed="2 m/s"'])
+    model, settings = batch_model([config], label)
+    packed = pack(model, settings)
+    ss, omega, _aw = tm.sim.batch.initial_state(packed)
+    ss[0, k.X] = 50.0
+    ss[0, k.V] = -1.0
+    omega[0, :] = -1.0 / 0.409
+    ch, _cr = k.step_once(0, *packed.arrays(), ss, omega)
+    assert np.all(ch[:, k.C_MOTOR] > 0.0) and np.all(ch[:, k.C_OMEGA] < 0.0)
+    assert np.all(ch[:, k.C_P_MOTOR] < 0.0)
+    assert np.all(ch[:, k.C_P_BATTERY] == 0.0)
