@@ -224,7 +224,9 @@ def run_one(mutant, timeout: float) -> dict:
         apply(tree, mutant)
         env = {key: value for key, value in os.environ.items() if not key.startswith("NUMBA_")}
         env.update(PYTHONPATH=str(tree), MPLBACKEND="Agg", NUMBA_CACHE_DIR=str(Path(tmp) / "numba"),
-                   PYTHONDONTWRITEBYTECODE="1", NUMBA_NUM_THREADS="1")   # one thread: no parallel compile
+                   PYTHONDONTWRITEBYTECODE="1",
+                   NUMBA_NUM_THREADS="1",          # one thread: no parallel loop to compile
+                   TERRAMECH_KERNEL_INLINE="0")    # the step's phases as calls: the same results, a faster compile
         try:
             done = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *TESTS],
                                   cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout)

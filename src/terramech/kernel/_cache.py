@@ -81,7 +81,7 @@ def kernel_sources() -> tuple[Path, ...]:
 @functools.cache
 def kernel_stamp() -> str:
     """The cache's key: a SHA-256 of the files of :func:`kernel_sources`, names and text."""
-    digest = hashlib.sha256()
+    digest = hashlib.sha256(f"inline={_INLINE}".encode())
     for path in kernel_sources():
         digest.update(str(path.relative_to(_PACKAGE_ROOT)).encode())
         digest.update(b"\0")
@@ -152,8 +152,13 @@ jit = functools.partial(njit, cache=True, error_model="numpy")
 division by zero gives inf or nan instead of raising; the step's status check turns any non-finite state
 into an error)."""
 
-inlined = jit(inline="always")
+_INLINE = os.environ.get("TERRAMECH_KERNEL_INLINE", "1") != "0"
+
+inlined = jit(inline="always") if _INLINE else jit
 """:data:`jit` for a phase of the step: inlined into its caller by numba (as one function, like one body).
 
 A compiled call that passes the kernel's arrays costs a copy of every array's shape, strides and pointer;
-inlining the step's phases makes the split into functions free (measured in benchmarks/bench_sim.py)."""
+inlining the step's phases makes the split into functions free (measured in benchmarks/bench_sim.py).
+``TERRAMECH_KERNEL_INLINE=0`` compiles them as calls instead: the same results, bit for bit, compiled in about
+half the time and run about a quarter slower (the hand-planted mutant audit uses it, recompiling for every
+mutant); the setting is part of the cache's key."""
