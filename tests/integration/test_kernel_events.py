@@ -185,3 +185,73 @@ def test_a_motor_turned_backwards_draws_nothing_from_the_battery():
     assert np.all(ch[:, k.C_MOTOR] > 0.0) and np.all(ch[:, k.C_OMEGA] < 0.0)
     assert np.all(ch[:, k.C_P_MOTOR] < 0.0)
     assert np.all(ch[:, k.C_P_BATTERY] == 0.0)
+
+
+def _step_at(overrides, v, omega_rim, x=50.0, integral=0.0):
+    """One kernel step and one numpy step from a state (speed v, every rim at ``omega_rim`` m/s)."""
+    from test_kernel import numpy_state
+
+    from terramech.sim import dynamics
+
+    config, label = load_scenario("apollo15-traverse", list(overrides))
+    model, settings = batch_model([config], label)
+    packed = pack(model, settings)
+    ss, omega, _aw = tm.sim.batch.initial_state(packed)
+    ss[0, k.X], ss[0, k.V], ss[0, k.INTEGRAL] = x, v, integral
+    omega[0, :] = omega_rim / 0.409
+    ch, cr = k.step_once(0, *packed.arrays(), ss, omega)
+    new, expected = dynamics.step(model, numpy_state(ss, omega, 0, settings.time_step), settings.time_step)
+    return ch, cr, new, expected
+
+
+def test_a_parking_brake_that_slips_backwards_dissipates_power():
+    # at rest on a 25 deg climb with brakes of 5 N m: the parking brake cannot hold (gravity's torque at a wheel
+    # is about 697 x 1.62 x sin 25 deg / 4 x 0.409 = 49 N m), the wheels turn backwards, and the brake dissipates
+    # T_b |omega| > 0 (never a negative power)
+    ch, _cr, _new, expected = _step_at(['terrain.segments=[{length = "100 m", slope = "25 deg"}]',
+                                         'rover.brake.torque="5 N m"', 'controller.target_speed="0 m/s"'],
+                                        v=-0.02, omega_rim=-0.02)
+    assert np.all(ch[:, k.C_BRAKE] == 5.0) and np.all(ch[:, k.C_OMEGA] < 0.0)
+    assert np.all(ch[:, k.C_P_BRAKE] > 0.0)
+    assert ch[:, k.C_P_BRAKE] == pytest.approx(5.0 * np.abs(ch[:, k.C_OMEGA]), rel=1e-15)
+    assert ch[:, k.C_P_BRAKE] == pytest.approx(expected["brake_power"][0], rel=1e-12)   # the numpy step's
+
+
+def test_a_rover_slower_than_the_moving_speed_that_cannot_climb_does_not_propel():
+    # creeping up a 20 deg climb at 9 mm/s (below moving_speed, 1 cm/s) with the motors on: the thrust cannot beat
+    # gravity and the resistance, so no wheel propels (stall or spin), as the numpy step classifies it
+    ch, cr, _new, expected = _step_at(['terrain.segments=[{length = "100 m", slope = "20 deg"}]'],
+                                      v=0.009, omega_rim=0.009)
+    assert 0.0 < cr[k.R_V] < 0.01
+    assert set(ch[:, k.C_REGIME].astype(int).tolist()) <= {tm.sim.REGIMES.index("stall"),
+                                                             tm.sim.REGIMES.index("spin")}
+    assert np.array_equal(ch[:, k.C_REGIME].astype(int), expected["regime"][0])
+
+
+def test_a_rover_held_at_rest_and_pushed_backwards_has_its_rear_axle_leading():
+    # held by its brakes on a 12 deg climb: at rest, the direction is the one it is pushed, backwards (downhill),
+    # so the rear axle is the leading one: only its wheels bulldoze, and the resistance is the one behind
+    ch, cr, _new, expected = _step_at(['terrain.segments=[{length = "100 m", slope = "12 deg"}]',
+                                       'controller.target_speed="0 m/s"'], v=0.0, omega_rim=0.0)
+    assert cr[k.R_V] == 0.0
+    assert np.all(ch[:2, k.C_BULLDOZING] > 0.0) and np.all(ch[2:, k.C_BULLDOZING] == 0.0)
+    assert ch[:, k.C_BULLDOZING] == pytest.approx(expected["bulldozing"][0], rel=1e-12)
+    assert ch[:, k.C_RESISTANCE] == pytest.approx(expected["resistance"][0], rel=1e-12)
+
+
+@pytest.mark.parametrize("ratio", [-1.5, -0.8, -0.3, 0.2, 0.6, 0.9, 1.1, 1.6, 2.5])
+def test_steps_from_skidding_and_spinning_wheels_follow_the_numpy_newton(ratio):
+    # the rims at ratio x the ground speed: from a wheel turning backwards, skidding or spinning, the Newton
+    # solve may jump across s = 0 and restart there; its iterations and result are the numpy step's
+    ch, cr, new, expected = _step_at([*FLAT], v=1.5, omega_rim=1.5 * ratio)
+    assert cr[k.R_ITERATIONS] == expected["iterations"][0]
+    assert ch[:, k.C_OMEGA] == pytest.approx(new.angular_speed[0], rel=1e-12, abs=1e-12)
+    assert cr[k.R_V] == pytest.approx(new.speed[0], rel=1e-12)
+
+
+def test_the_integrator_holds_when_the_brakes_are_exactly_at_their_limit():
+    # 3.5 m/s against a 3 m/s target, no integral: u = kp e = 300 x (3 - 3.5) = -150 N m, exactly the brakes'
+    # 150 N m, so they are at their limit and the integral must not wind up (anti-windup): its rate is 0
+    ch, cr, new, _expected = _step_at([*FLAT], v=3.5, omega_rim=3.5)
+    assert np.all(ch[:, k.C_BRAKE] == 150.0)
+    assert cr[k.R_INTEGRAL] == 0.0 == new.integral[0]
