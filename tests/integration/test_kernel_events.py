@@ -255,3 +255,26 @@ def test_the_integrator_holds_when_the_brakes_are_exactly_at_their_limit():
     ch, cr, new, _expected = _step_at([*FLAT], v=3.5, omega_rim=3.5)
     assert np.all(ch[:, k.C_BRAKE] == 150.0)
     assert cr[k.R_INTEGRAL] == 0.0 == new.integral[0]
+
+
+def test_the_stuck_test_counts_only_spinning_driven_wheels():
+    # the loop's bookkeeping phase alone: a rover is "spinning" when every driven wheel is in regime spin; one
+    # driven wheel rolling, slipping or stalled makes it not; undriven wheels do not count; with no driven wheel
+    # there is nothing to spin (and the rover is never stuck)
+    from terramech.kernel.loop import add_sums
+
+    config, label = load_scenario("apollo15-traverse", ["rover.axles.1.driven=false"])
+    packed = pack(*batch_model([config], label))
+    wp = packed.wp
+    spin, roll, slip, stall = (tm.sim.REGIMES.index(name) for name in ("spin", "roll", "slip", "stall"))
+    for regimes, spinning in (((spin, spin, roll, roll), True), ((spin, roll, spin, spin), False),
+                              ((slip, spin, spin, spin), False), ((stall, spin, spin, spin), False)):
+        ch = np.zeros((4, k.N_CH))
+        ch[:, k.C_REGIME] = regimes
+        got = add_sums(0, 0.01, wp, np.zeros((1, 4)), np.zeros((1, 4, k.N_AW)), ch)
+        assert got == (spinning, True), regimes            # wheels 0, 1 (rear axle) driven, 2, 3 not
+    undriven = wp.copy()
+    undriven[:, :, k.W_STALL] = 0.0
+    ch = np.zeros((4, k.N_CH))
+    ch[:, k.C_REGIME] = spin
+    assert add_sums(0, 0.01, undriven, np.zeros((1, 4)), np.zeros((1, 4, k.N_AW)), ch)[1] is False
