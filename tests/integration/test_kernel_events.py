@@ -278,3 +278,18 @@ def test_the_stuck_test_counts_only_spinning_driven_wheels():
     ch = np.zeros((4, k.N_CH))
     ch[:, k.C_REGIME] = spin
     assert add_sums(0, 0.01, undriven, np.zeros((1, 4)), np.zeros((1, 4, k.N_AW)), ch)[1] is False
+
+
+def test_a_run_completes_at_the_first_step_that_reaches_the_end():
+    # at 0.5 m/s a step moves 5 mm: the run ends at the first step whose position reaches the end of the path
+    # (the front axle at the terrain's end: the length less the front axle's offset ahead of the centre of mass),
+    # so the step before it is still short of the end
+    overrides = ['terrain.segments=[{length = "6 m", slope = "0 deg"}]', 'controller.target_speed="0.5 m/s"',
+                 "simulation.record_every=1"]
+    out = run(overrides)
+    config, label = load_scenario("apollo15-traverse", overrides)
+    model, _settings = batch_model([config], label)
+    end = model.terrain.length - model.axle_offset[0, -1]
+    x = out["result"].timeseries["position"][:, 0]
+    assert out["summary"]["termination"] == "completed"
+    assert x[-2] < end <= x[-1] == out["summary"]["distance"]
