@@ -164,11 +164,20 @@ def test_a_mixed_batch_gives_every_rover_its_alone_result_on_either_law():
 def test_a_stuck_rover_is_stuck_where_it_stands():
     # a 20 deg climb is beyond this rover's gradeability on the paper's soil: it never moves (its brakes hold it
     # at the start while the wheels spin), so it is stuck at 0 m, its final position
-    summary = run(['terrain.segments=[{length = "100 m", slope = "20 deg"}]', 'simulation.time_limit="20 s"'])[
-        "summary"]
+    out = run(['terrain.segments=[{length = "100 m", slope = "20 deg"}]', 'simulation.time_limit="20 s"',
+               "simulation.record_every=1"])
+    summary, series = out["summary"], out["result"].timeseries
     assert summary["termination"] == "stuck"
     assert summary["stuck_position"] == summary["distance"] == 0.0
-    assert summary["duration"] == pytest.approx(5.0, abs=0.015)   # stuck_time 5 s after the first spinning step
+    # stuck_time (5 s) after the first step of the spell in which every driven wheel spins and the rover is slower
+    # than stuck_speed: that spell's first step k0 (0-based) makes the run end after step k0 + 500, at
+    # (k0 + 500) x 10 ms
+    spinning = np.all(series["regime"][:, 0, :] == tm.sim.REGIMES.index("spin"), axis=1)
+    slow = np.abs(series["speed"][:, 0]) < 0.01
+    spell = spinning & slow
+    k0 = int(np.flatnonzero(~spell)[-1]) + 1 if not spell.all() else 0
+    assert spell[k0:].all() and spell[k0:].size == 500
+    assert summary["duration"] == pytest.approx((k0 + 500) * 0.01, rel=1e-12)
 
 
 def test_a_motor_turned_backwards_draws_nothing_from_the_battery():
