@@ -56,7 +56,8 @@ EDITS = [
     ("layout.py", "REGIME_TOLERANCE = 1e-3", "REGIME_TOLERANCE = 0.9", "white-paper", "slip"),
     ("_cache.py", "_PACKAGE_ROOT = ", "# an edited comment\n_PACKAGE_ROOT = ", "white-paper", None),
     ("__init__.py", "The compiled simulation core", "The compiled core", "white-paper", None),
-    ("wheel_law.py", '"""Both wheel laws over arrays', '"""Both wheel laws, compiled, over arrays', "white-paper", None),
+    ("wheel_law.py", '"""Both wheel laws over arrays', '"""Both wheel laws, compiled, over arrays', "white-paper",
+     None),
 ]
 
 
