@@ -1,0 +1,171 @@
+"""Site maps and routes: georeferencing against analytic planes and the sphere, refusals with file and key."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from terramech.maps import MapError, Route, SiteMap, SoilClass
+from terramech.soil import SoilParameter
+
+MOON_RADIUS = 1737400.0  # m, IAU 2015 sphere
+
+
+def _classes():
+    lunar = SoilParameter.from_preset("lunar-white-paper")
+    values = {k: getattr(lunar, k) for k in ("k_c", "k_phi", "n", "cohesion", "friction_angle", "unit_weight",
+                                              "shear_modulus")}
+    return {1: SoilClass(1, "lunar", values)}
+
+
+def _plane_site(a, b, c, *, origin=(100.0, 900.0), spacing=2.0, shape=(300, 400), crs="LOCAL"):
+    rows, cols = shape
+    x = origin[0] + np.arange(cols) * spacing
+    y = origin[1] - np.arange(rows) * spacing
+    z = a * x[None, :] + b * y[:, None] + c
+    return SiteMap.from_arrays(z, spacing, origin=origin, crs=crs, soil_class=np.ones(shape, int),
+                               classes=_classes())
+
+
+def test_plane_in_a_local_frame_gives_the_analytic_slopes():
+    a, b = 0.05, -0.03
+    site = _plane_site(a, b, 10.0)
+    route = Route.from_points([[150.0, 850.0], [700.0, 700.0], [720.0, 400.0], [300.0, 500.0]])
+    profile = route.profile(site, spacing=1.0)
+    # along-track slope atan(grad . u), cross slope atan(-(grad . right)) with right = (u_y, -u_x)
+    p = route.points
+    for leg in range(3):
+        u = (p[leg + 1] - p[leg]) / np.hypot(*(p[leg + 1] - p[leg]))
+        on_leg = np.array([_on_segment(px, py, p[leg], p[leg + 1]) for px, py in zip(profile.x, profile.y)])
+        on_leg[-1] = leg == 2  # the end point carries the last leg's direction
+        start_of_next = np.isclose(profile.x, p[leg + 1][0]) & np.isclose(profile.y, p[leg + 1][1])
+        on_leg &= ~start_of_next | (leg == 2)
+        assert_allclose(profile.slope[on_leg], math.atan(a * u[0] + b * u[1]), atol=1e-6)  # the issue's 1e-6 rad
+        assert_allclose(profile.cross_slope[on_leg], math.atan(-(a * u[1] - b * u[0])), atol=1e-6)
+    # a local frame has no scale factor: the ground length is the polyline's length
+    assert_allclose(profile.length, route.length, rtol=1e-12)  # sums of the same steps
+    assert_allclose(profile.elevation, a * profile.x + b * profile.y + 10.0, atol=1e-9)  # bilinear holds a plane
+
+
+def _on_segment(x, y, a, b):
+    ab, ap = b - a, np.array([x, y]) - a
+    t = float(ap @ ab / (ab @ ab))
+    return -1e-12 <= t <= 1 + 1e-12 and abs(ab[0] * ap[1] - ab[1] * ap[0]) < 1e-6
+
+
+def test_cross_slope_sign_by_hand():
+    # heading north over z = 0.1 x: the ground rises to the east, the right: it falls to the left, so the
+    # cross slope is negative, atan(-0.1) = -0.0996687 rad; along-track it is flat
+    site = _plane_site(0.1, 0.0, 0.0)
+    profile = Route.from_points([[300.0, 400.0], [300.0, 800.0]]).profile(site, spacing=10.0)
+    assert_allclose(profile.cross_slope, -0.0996687, atol=1e-7)  # rounding of the written value
+    assert_allclose(profile.slope, 0.0, atol=1e-12)  # exact zero up to rounding
+    slope, azimuth = site.slope_at(300.0, 400.0)
+    assert_allclose(slope, math.atan(0.1), atol=1e-12)
+    assert_allclose(azimuth, 1.5 * math.pi, atol=1e-12)  # downhill is west: 270 deg clockwise from north
+
+
+def test_a_one_pixel_spike_is_found_at_the_pixel_centre():
+    z = np.zeros((50, 80))
+    z[20, 37] = 5.0
+    site = SiteMap.from_arrays(z, 4.0, origin=(0.0, 0.0), soil_class=np.ones(z.shape, int), classes=_classes())
+    # row 20 lies at y = -80 m; column 37 at x = 148 m
+    profile = Route.from_points([[10.0, -80.0], [300.0, -80.0]]).profile(site, spacing=0.5)
+    k = int(np.argmax(profile.elevation))
+    assert profile.elevation[k] == 5.0
+    assert (profile.x[k], profile.y[k]) == (148.0, -80.0)
+    assert_allclose(profile.distance[k], 138.0, atol=1e-9)  # 148 - 10 m
+    assert site.elevation_at(148.0, -80.0) == 5.0
+    assert_allclose(site.elevation_at(150.0, -80.0), 2.5, atol=1e-12)  # halfway to the next centre
+
+
+def _stereo_k(x, y):
+    # south polar stereographic, k0 = 1 at the pole: colatitude chi = 2 atan(r / 2R), k = 1 / cos^2(chi / 2)
+    chi = 2.0 * np.arctan(np.hypot(x, y) / (2.0 * MOON_RADIUS))
+    return 1.0 / np.cos(chi / 2.0) ** 2, chi
+
+
+def _great_circle(x0, y0, x1, y1):
+    # longitudes from x = r sin(lon), y = r cos(lon); latitude -90 deg + chi; haversine on the sphere
+    (_, c0), (_, c1) = _stereo_k(x0, y0), _stereo_k(x1, y1)
+    lat0, lat1 = -math.pi / 2 + c0, -math.pi / 2 + c1
+    lon0, lon1 = math.atan2(x0, y0), math.atan2(x1, y1)
+    h = math.sin((lat1 - lat0) / 2) ** 2 + math.cos(lat0) * math.cos(lat1) * math.sin((lon1 - lon0) / 2) ** 2
+    return 2.0 * MOON_RADIUS * math.asin(math.sqrt(h))
+
+
+def test_iau_2015_south_polar_stereographic_near_85_south():
+    # r = 2 R tan(5 deg / 2) = 151713.04 m is 85 deg S on the reference meridian
+    a, b = 0.02, 0.04
+    site = _plane_site(a, b, -1000.0, origin=(-6000.0, 158000.0), spacing=20.0, shape=(700, 601),
+                       crs="IAU_2015:30135")
+    route = Route.from_points([[-5000.0, 151713.0], [5000.0, 151713.0]])
+    profile = route.profile(site, spacing=5.0)
+    k, _ = _stereo_k(profile.x, profile.y)
+    # the scale factor is 1.0019 here: without it slopes and lengths are off by 0.19 %
+    assert_allclose(profile.slope, np.arctan(k * a), atol=1e-6)   # heading east, u = (1, 0)
+    assert_allclose(profile.cross_slope, np.arctan(k * b), atol=1e-6)   # right is south: -(a*0 - b*1)
+    geodesic = _great_circle(-5000.0, 151713.0, 5000.0, 151713.0)
+    assert abs(profile.length / geodesic - 1.0) < 5e-4   # the issue's 0.05 %
+    assert abs(route.length / geodesic - 1.0) > 1.5e-3   # map length is off by about 0.19 %
+
+
+def test_geographic_systems_are_refused_with_the_fix():
+    with pytest.raises(MapError, match="geographic.*gdalwarp -t_srs IAU_2015:30135"):
+        _plane_site(0, 0, 0, crs="IAU_2015:30100")
+
+
+def test_routes_from_geojson_csv_and_toml(tmp_path):
+    points = [[150.0, 850.0], [700.0, 700.0]]
+    (tmp_path / "r.geojson").write_text(json.dumps({"type": "Feature", "properties": {},
+                                                    "geometry": {"type": "LineString", "coordinates": points}}))
+    (tmp_path / "r.csv").write_text("x [m],y [m]\n150,850\n700,700\n")
+    (tmp_path / "r.toml").write_text("waypoints = [[150.0, 850.0], [700.0, 700.0]]\n")
+    for name in ("r.geojson", "r.csv", "r.toml"):
+        assert Route.read(tmp_path / name).points.tolist() == points
+    # sqrt(550^2 + 150^2) = 570.0877 m
+    assert_allclose(Route.read(tmp_path / "r.csv").length, 570.0877, atol=1e-4)  # rounding of the written value
+    (tmp_path / "bad.csv").write_text("east,north\n1,2\n3,4\n")
+    with pytest.raises(MapError, match=r"bad.csv \[x \[m\]\].*no column 'x \[m\]'"):
+        Route.read(tmp_path / "bad.csv")
+    (tmp_path / "poly.geojson").write_text(json.dumps({"type": "Polygon", "coordinates": [points]}))
+    with pytest.raises(MapError, match="must be a GeoJSON LineString"):
+        Route.read(tmp_path / "poly.geojson")
+
+
+def test_routes_off_the_map_or_over_missing_data_name_the_distance():
+    site = _plane_site(0.0, 0.0, 0.0)
+    with pytest.raises(MapError, match=r"leaves the map at about 699.0 m along it"):
+        # the centres end at 100 + 399 * 2 = 898 m: the sample at 899 m, 699 m along, is off
+        Route.from_points([[200.0, 500.0], [1000.0, 500.0]]).profile(site)
+    z = site.elevation.copy()
+    z[200, 150] = np.nan      # x = 400, y = 500
+    holed = SiteMap.from_arrays(z, 2.0, origin=(100.0, 900.0), soil_class=np.ones(z.shape, int), classes=_classes())
+    with pytest.raises(MapError, match=r"missing elevation .* at 198.0 m along it"):
+        Route.from_points([[200.0, 500.0], [800.0, 500.0]]).profile(holed)  # first sample touching x = 398 m
+    classes = np.ones(z.shape, int)
+    classes[200, 200] = 0     # x = 500
+    gap = SiteMap.from_arrays(site.elevation, 2.0, origin=(100.0, 900.0), soil_class=classes, classes=_classes())
+    with pytest.raises(MapError, match=r"soil class 0 \(no data\) at 299.0 m"):
+        Route.from_points([[200.0, 500.0], [800.0, 500.0]]).profile(gap)   # the pixel spans x 499 to 501 m
+
+
+def test_layers_on_different_grids_are_refused():
+    with pytest.raises(MapError, match="layers must share one grid"):
+        SiteMap.from_arrays(np.zeros((10, 10)), 1.0, soil_class=np.ones((10, 11), int), classes=_classes())
+
+
+def test_two_class_boundary_is_exact():
+    classes = _classes()
+    classes[2] = SoilClass(2, "other", dict(classes[1].values, cohesion=500.0))
+    soil = np.ones((5, 1200), int)
+    soil[:, 400:] = 2                              # pixel 400 spans x 399.5 to 400.5 with origin 0: edge 399.5
+    site = SiteMap.from_arrays(np.zeros((5, 1200)), 1.0, origin=(0.5, 0.0), soil_class=soil, classes=classes)
+    terrain = Route.from_points([[0.5, -2.0], [1000.5, -2.0]]).profile(site).terrain()
+    # origin 0.5: pixel 399 spans 399 to 400 m, pixel 400 from 400 m; the route starts at x = 0.5 m: 399.5 m along
+    assert terrain.zone_start.tolist() == [0.0, 399.5]
+    assert terrain.distance.tolist() == [0.0, 1000.0]       # flat: two profile points
