@@ -212,16 +212,78 @@ def _modulus_unit(key: str, n: float) -> str:
     return f"N/m^{int(power)}" if power.is_integer() else f"N/m^{power!r}"
 
 
+def _absolute(path: str) -> str:
+    """A file named in a config, as an absolute path (a resolved config.toml runs from any directory)."""
+    return str(Path(path).expanduser().resolve())
+
+
+class RouteConfig(_Section):
+    """A route across the site: a file (GeoJSON, CSV, TOML) or inline waypoints in the map's metres."""
+
+    name: str | None = None
+    file: Annotated[str, AfterValidator(_absolute)] | None = None
+    waypoints: Annotated[list[tuple[float, float]], Field(min_length=2)] | None = None
+
+    @model_validator(mode="after")
+    def _file_or_waypoints(self):
+        if (self.file is None) == (self.waypoints is None):
+            raise ValueError("give exactly one of 'file' (GeoJSON, CSV or TOML) or 'waypoints' ([[x, y], ...] in m)")
+        return self
+
+
+class FieldConfig(_Section):
+    """Which realisation of the site's random soil fields to drive on (default: the class values)."""
+
+    seed: Annotated[StrictInt, Field(ge=0)]
+    realisation: Annotated[StrictInt, Field(ge=0)]
+    spacing: Q("m", gt=0) = 5.0
+
+
+def _routes(value):
+    """``route = "a.geojson"``, one table or a list of them: always a list of route tables."""
+    if isinstance(value, str):
+        return [{"file": value}]
+    if isinstance(value, dict):
+        return [value]
+    return value
+
+
 class TerrainConfig(_Section):
     segments: list[SegmentConfig] | None = None
     profile: list[tuple[Q("m"), Q("m")]] | None = None
-    soil: Annotated[list[SoilZoneConfig], Field(min_length=1)]
+    soil: Annotated[list[SoilZoneConfig], Field(min_length=1)] | None = None
+    # a site map and routes across it, in place of segments/profile and soil (terramech.maps)
+    site: Annotated[str, AfterValidator(_absolute)] | None = None
+    route: Annotated[list[RouteConfig], BeforeValidator(_routes), Field(min_length=1)] | None = None
+    drive: str | None = None
+    field: FieldConfig | None = None
+    spacing: Q("m", gt=0) | None = None
 
     @model_validator(mode="after")
     def _one_profile(self):
+        if self.site is not None or self.route is not None:
+            return self._site_and_route()
+        if self.soil is None:
+            raise ValueError("give the soil zones ([[terrain.soil]]), or a site map and a route (site, route)")
         if (self.segments is None) == (self.profile is None):
             raise ValueError("give exactly one of 'segments' (lengths and slopes) or 'profile' "
                              "([distance, elevation] pairs)")
+        return self
+
+    def _site_and_route(self):
+        if self.site is None or self.route is None:
+            raise ValueError("a site map needs a route across it and a route needs a site: give both site = "
+                             "\"site.toml\" and route = ...")
+        given = [k for k in ("segments", "profile", "soil") if getattr(self, k) is not None]
+        if given:
+            raise ValueError(f"with a site map the route gives the profile and the site's classes the soil; remove "
+                             f"{', '.join(given)}")
+        names = [r.name or f"route {i}" for i, r in enumerate(self.route)]
+        if len(set(names)) != len(names):
+            raise ValueError(f"route names must differ (got {names})")
+        if self.drive is not None and self.drive not in names:
+            raise ValueError(f"drive = {self.drive!r} is not a route name{suggest(self.drive, names)}; routes: "
+                             f"{', '.join(names)}")
         return self
 
     def points(self) -> tuple[list[float], list[float]]:
@@ -419,8 +481,24 @@ def load_scenario(name_or_path: str, overrides: list[str] = ()) -> tuple[Scenari
     except OSError as error:
         raise ConfigError([f"cannot read: {error.strerror or error}"], source=label) from None
     data = copy.deepcopy(_parsed_toml(path, *stamp, label))
+    _paths_beside(data, path.parent)
     data = apply_overrides(data, list(overrides), source=label)
     return validate(data, label), label
+
+
+def _paths_beside(data: dict, folder: Path) -> None:
+    """A site map's and route files' relative paths are relative to the scenario file that names them."""
+    terrain = data.get("terrain")
+    if not isinstance(terrain, dict):
+        return
+    if isinstance(terrain.get("site"), str):
+        terrain["site"] = str(folder / Path(terrain["site"]).expanduser())
+    routes = terrain.get("route")
+    if isinstance(routes, str):
+        terrain["route"] = str(folder / Path(routes).expanduser())
+    for route in routes if isinstance(routes, list) else [routes] if isinstance(routes, dict) else []:
+        if isinstance(route, dict) and isinstance(route.get("file"), str):
+            route["file"] = str(folder / Path(route["file"]).expanduser())
 
 
 def _stamp(path: Path) -> tuple:
@@ -654,7 +732,7 @@ def physical_problems(config: ScenarioConfig) -> list[str]:
                         "simulation.time_limit")
     else:
         problems += _recording_problems(config, int(math.ceil(steps - 1e-9)))
-    for i, zone in enumerate(config.terrain.soil):
+    for i, zone in enumerate(config.terrain.soil or []):
         problems += _soil_problems(f"terrain.soil.{i}", zone)
     return problems
 
@@ -886,13 +964,18 @@ def build(config: ScenarioConfig, label: str = "config"):
                                            axles=tuple(axles), gravity=r.gravity, name=r.name)) \
         if len(axles) == len(r.axles) else None
     zones = []
-    for i, z in enumerate(config.terrain.soil):
+    for i, z in enumerate(config.terrain.soil or []):
         soil = attempt(f"terrain.soil.{i}", lambda: SoilParameter(**z.soil_values()))
         if soil is not None:
             zones.append(SoilZone(start=z.start, soil=soil))
-    distance, elevation = config.terrain.points()
-    terrain = attempt("terrain", lambda: Terrain(distance, elevation, zones)) \
-        if len(zones) == len(config.terrain.soil) else None
+    if config.terrain.site is not None:
+        from .maps.scenario import terrain_of
+
+        terrain = attempt("terrain", lambda: terrain_of(config.terrain))
+    else:
+        distance, elevation = config.terrain.points()
+        terrain = attempt("terrain", lambda: Terrain(distance, elevation, zones)) \
+            if len(zones) == len(config.terrain.soil) else None
     c = config.controller
     controller = attempt("controller", lambda: Controller(kp=c.kp, ki=c.ki, hold_speed=c.hold_speed))
     if c.speed_profile is not None:

@@ -36,7 +36,7 @@ __all__ = ["Route", "RouteProfile"]
 class Route:
     """A polyline of at least two waypoints ``(x east, y north)`` [m] in a map's coordinates."""
 
-    def __init__(self, points, name: str = "route", source: str = "points"):
+    def __init__(self, points, name: str = "route", source: str = "waypoints"):
         p = np.asarray(points, dtype=float)
         if p.ndim != 2 or p.shape[1] != 2 or p.shape[0] < 2:
             raise MapError(f"a route needs at least two [x, y] waypoints, not an array of shape {p.shape}",

@@ -162,6 +162,10 @@ def _scenario(config):
 def _terrain(scenario) -> Terrain:
     from ..soil import SoilParameter
 
+    if getattr(scenario.terrain, "site", None) is not None:
+        from ..maps.scenario import terrain_of
+
+        return terrain_of(scenario.terrain)
     zones = [SoilZone(start=z.start, soil=SoilParameter(**z.soil_values())) for z in scenario.terrain.soil]
     distance, elevation = scenario.terrain.points()
     return Terrain(distance, elevation, zones)
