@@ -905,7 +905,7 @@ def _value(value, unit, field):
             return [_to_toml(v) for v in value]
         if value and isinstance(value[0], tuple):
             units = _tuple_units(field)
-            return [[_quantity(x, u) for x, u in zip(item, units)] for item in value]
+            return [[x if u is None else _quantity(x, u) for x, u in zip(item, units)] for item in value]
         return list(value)
     if isinstance(value, float) and unit is not None:
         return _quantity(value, unit)

@@ -86,6 +86,7 @@ class SiteMap:
         self.origin = (ox, oy)
         self.crs = _check_crs(crs, source)
         self.name = name
+        self.synthetic = False          # set from [site] synthetic = true: every figure says so
         self.description = description
         self.source = source
         if soil_class is not None:

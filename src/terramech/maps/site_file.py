@@ -133,9 +133,11 @@ def read_site(path) -> SiteMap:
                                  f"{name} has no unit: add units = \"{si_unit or '1'}\"") if si_unit else 1.0
             params[name] = array.astype(float) * factor
     try:
-        return SiteMap(elevation, first["spacing"], first["origin"], crs_text, soil_class, classes, params,
-                       name=str(site.get("name", path.stem)), description=str(site.get("description", "")),
-                       source=str(path))
+        site_map = SiteMap(elevation, first["spacing"], first["origin"], crs_text, soil_class, classes, params,
+                           name=str(site.get("name", path.stem)), description=str(site.get("description", "")),
+                           source=str(path))
+        site_map.synthetic = bool(site.get("synthetic", False))
+        return site_map
     except MapError as error:
         if error.path is None or error.path == str(path):
             raise

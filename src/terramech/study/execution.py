@@ -152,7 +152,7 @@ def _init_worker():
 
 
 def execute(base_toml: str, overrides_list, *, workers: int | None = None, scheduler=None,
-            chunk_size: int | None = None, progress=None) -> tuple[list[dict], dict]:
+            chunk_size: int | None = None, progress=None, task=None) -> tuple[list[dict], dict]:
     """Run every run of a study; returns (rows in run order, how it ran).
 
     Parameters
@@ -170,6 +170,9 @@ def execute(base_toml: str, overrides_list, *, workers: int | None = None, sched
         Runs per chunk (one ``run_batch`` call each); default about four chunks a worker.
     progress : callable, optional
         Called as ``progress(runs_done, runs_total)`` at the start and whenever a chunk completes.
+    task : callable, optional
+        What runs one chunk, ``task(index, base_toml, overrides) -> (index, rows)``, a module-level
+        function (it is pickled to workers); default :func:`run_chunk`.
 
     Returns
     -------
@@ -180,6 +183,7 @@ def execute(base_toml: str, overrides_list, *, workers: int | None = None, sched
         ``restarts`` (times a dead worker's chunks were run again), ``elapsed`` [s].
     """
     overrides_list = [list(o) for o in overrides_list]
+    task = run_chunk if task is None else task
     total = len(overrides_list)
     scheduler = scheduler if scheduler is not None else (os.environ.get(SCHEDULER_ENV) or None)
     started = time.perf_counter()
@@ -217,12 +221,12 @@ def execute(base_toml: str, overrides_list, *, workers: int | None = None, sched
     restarts = 0
     try:
         if executor == "dask":
-            _run_dask(client, chunks, base_toml, overrides_list, store)
+            _run_dask(client, chunks, base_toml, overrides_list, store, task)
         elif executor == "pool":
-            restarts = _run_pool(chunks, base_toml, overrides_list, min(workers, len(chunks)), store, results)
+            restarts = _run_pool(chunks, base_toml, overrides_list, min(workers, len(chunks)), store, results, task)
         else:
             for chunk in chunks:
-                store(*run_chunk(chunk.index, base_toml, overrides_list[chunk.start:chunk.stop], threads=1))
+                store(*task(chunk.index, base_toml, overrides_list[chunk.start:chunk.stop], threads=1))
     finally:
         if own_client:
             client.close()
@@ -248,7 +252,7 @@ def _context():
     return multiprocessing.get_context("spawn")
 
 
-def _run_pool(chunks, base_toml, overrides_list, workers, store, results) -> int:
+def _run_pool(chunks, base_toml, overrides_list, workers, store, results, task=run_chunk) -> int:
     """Run the chunks on a local process pool; a pool broken by a dead worker is started again."""
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
@@ -262,7 +266,7 @@ def _run_pool(chunks, base_toml, overrides_list, workers, store, results) -> int
         pool = ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=context,
                                    initializer=_init_worker)
         try:
-            futures = [pool.submit(run_chunk, c.index, base_toml, overrides_list[c.start:c.stop]) for c in pending]
+            futures = [pool.submit(task, c.index, base_toml, overrides_list[c.start:c.stop]) for c in pending]
             try:
                 for future in as_completed(futures):
                     store(*future.result())
@@ -313,7 +317,7 @@ def _client(scheduler):
         raise TerramechError(f"cannot reach the Dask scheduler at {scheduler}: {error}") from None
 
 
-def _run_dask(client, chunks, base_toml, overrides_list, store):
+def _run_dask(client, chunks, base_toml, overrides_list, store, task=run_chunk):
     """Run the chunks as Dask tasks; the scheduler runs a lost worker's tasks again elsewhere."""
     import uuid
 
@@ -321,7 +325,7 @@ def _run_dask(client, chunks, base_toml, overrides_list, store):
 
     token = uuid.uuid4().hex[:12]
     base = client.scatter(base_toml, broadcast=True)
-    futures = [client.submit(run_chunk, c.index, base, overrides_list[c.start:c.stop], key=f"terramech-chunk-{token}"
+    futures = [client.submit(task, c.index, base, overrides_list[c.start:c.stop], key=f"terramech-chunk-{token}"
                              f"-{c.index}", pure=False, retries=POOL_RESTARTS) for c in chunks]
     try:
         for future in as_completed(futures, loop=client.loop):

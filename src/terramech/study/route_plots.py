@@ -1,0 +1,118 @@
+"""A route study's figures: ``risk-map.png`` (the site, its soil, each route by P(stuck)) and ``along-track.png``."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["risk_map", "along_track"]
+
+MAX_PIXELS = 900
+"""The relief is drawn from at most this many pixels a side (every n-th pixel of a larger map)."""
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _segment_values(segments, name, column):
+    return [v for route, v in zip(segments["route"], segments[column]) if route == name]
+
+
+def risk_map(path, profiles, segments, runs, summary) -> str:
+    """Shaded relief, soil classes, the routes coloured by P(stuck) per segment and where runs got stuck."""
+    plt = _pyplot()
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import BoundaryNorm, LightSource, ListedColormap
+
+    site = profiles[0].site
+    step = max(1, int(np.ceil(max(site.shape) / MAX_PIXELS)))
+    z = site.elevation[::step, ::step]
+    (dx, dy), (ox, oy) = site.spacing, site.origin
+    rows, cols = site.shape
+    extent = (ox - dx / 2, ox + (cols - 0.5) * dx, oy - (rows - 0.5) * dy, oy + dy / 2)
+    fig, ax = plt.subplots(figsize=(8.0, 7.0), layout="constrained")
+    shade = LightSource(azdeg=315, altdeg=35).hillshade(np.nan_to_num(z, nan=float(np.nanmean(z))),
+                                                        vert_exag=2.0, dx=dx * step, dy=dy * step)
+    ax.imshow(shade, cmap="gray", extent=extent, origin="upper", interpolation="nearest")
+    if site.soil_class is not None:
+        ids = sorted(site.classes)
+        colours = plt.get_cmap("tab10")(np.arange(len(ids)) % 10)
+        cmap = ListedColormap(colours)
+        norm = BoundaryNorm(np.append(np.array(ids) - 0.5, ids[-1] + 0.5), cmap.N)
+        classes = np.ma.masked_equal(site.soil_class[::step, ::step], 0)
+        ax.imshow(classes, cmap=cmap, norm=norm, alpha=0.28, extent=extent, origin="upper", interpolation="nearest")
+        for i, c in zip(ids, colours):
+            ax.plot([], [], "s", color=c, alpha=0.5, label=f"class {i}: {site.classes[i].name}")
+    risk = plt.get_cmap("plasma")
+    line = None
+    for profile in profiles:
+        name = profile.route.name
+        edges = np.append(_segment_values(segments, name, "start [m]"), _segment_values(segments, name, "end [m]")[-1])
+        p = np.array([np.nan if v is None else v for v in _segment_values(segments, name, "p_stuck")])
+        k = np.clip(np.searchsorted(edges, profile.distance, side="right") - 1, 0, p.size - 1)
+        pts = np.column_stack([profile.x, profile.y])
+        seg = np.stack([pts[:-1], pts[1:]], axis=1)
+        line = LineCollection(seg, cmap=risk, norm=plt.Normalize(0.0, 1.0), linewidths=4.0)
+        line.set_array(np.nan_to_num(p[k[:-1]], nan=0.0))
+        ax.add_collection(line)
+        ax.annotate(name, (profile.x[0], profile.y[0]), textcoords="offset points", xytext=(6, 6), fontsize=9,
+                    color="black", bbox={"boxstyle": "round", "fc": "white", "alpha": 0.7})
+        mine = [d for route, term, d in zip(runs["route"], runs["termination"], runs["distance [m]"])
+                if route == name and term in ("stuck", "halted") and d is not None]
+        if mine:
+            ax.plot(np.interp(mine, profile.distance, profile.x), np.interp(mine, profile.distance, profile.y), "x",
+                    color="red", markersize=6, label=f"stuck or halted ({name})" if len(profiles) < 4 else None)
+    if line is not None:
+        fig.colorbar(line, ax=ax, shrink=0.8, label="P(stuck) in the segment")
+    ax.set_xlabel("x (east) [m]")
+    ax.set_ylabel("y (north) [m]")
+    ax.set_aspect("equal")
+    crs = site.crs
+    synthetic = " (SYNTHETIC site)" if getattr(site, "synthetic", False) else ""
+    ax.set_title(f"{site.name or 'site'}{synthetic}: {summary['samples']} samples, seed {summary['seed']} ({crs})",
+                 fontsize=10)
+    ax.legend(loc="lower left", fontsize=7, framealpha=0.8)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path.name
+
+
+def along_track(path, profiles, segments) -> str:
+    """Per route: elevation; slope and cross slope; soil class; P(stuck) per segment with its interval."""
+    plt = _pyplot()
+    n = len(profiles)
+    fig, axes = plt.subplots(4, n, figsize=(5.5 * n, 9.0), sharex="col", squeeze=False, layout="constrained")
+    for j, profile in enumerate(profiles):
+        name = profile.route.name
+        d = profile.distance
+        a = axes[:, j]
+        a[0].plot(d, profile.elevation, color="0.2")
+        a[0].set_ylabel("elevation [m]")
+        a[0].set_title(name)
+        a[1].plot(d, np.degrees(profile.slope), label="slope (uphill +)")
+        a[1].plot(d, np.degrees(profile.cross_slope), label="cross slope (falls right +)", alpha=0.8)
+        a[1].set_ylabel("[deg]")
+        a[1].legend(fontsize=7)
+        a[2].step(d, profile.soil_class, where="post", color="tab:brown")
+        a[2].set_ylabel("soil class")
+        a[2].set_yticks(sorted(set(profile.soil_class.tolist())))
+        start = np.array(_segment_values(segments, name, "start [m]"))
+        end = np.array(_segment_values(segments, name, "end [m]"))
+        mid = 0.5 * (start + end)
+        p = np.array([np.nan if v is None else v for v in _segment_values(segments, name, "p_stuck")])
+        lo = np.array([np.nan if v is None else v for v in _segment_values(segments, name, "p_stuck_low")])
+        hi = np.array([np.nan if v is None else v for v in _segment_values(segments, name, "p_stuck_high")])
+        a[3].bar(mid, np.nan_to_num(p), width=0.9 * (end - start), color="tab:red", alpha=0.6)
+        a[3].errorbar(mid, np.nan_to_num(p), yerr=[np.nan_to_num(p - lo), np.nan_to_num(hi - p)], fmt="none",
+                      ecolor="black", capsize=2, lw=0.8)
+        a[3].set_ylim(0.0, 1.0)
+        a[3].set_ylabel("P(stuck) in segment\n(95 % interval)")
+        a[3].set_xlabel("distance along the route [m]")
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path.name
