@@ -169,3 +169,23 @@ def test_two_class_boundary_is_exact():
     # origin 0.5: pixel 399 spans 399 to 400 m, pixel 400 from 400 m; the route starts at x = 0.5 m: 399.5 m along
     assert terrain.zone_start.tolist() == [0.0, 399.5]
     assert terrain.distance.tolist() == [0.0, 1000.0]       # flat: two profile points
+
+
+def test_lunar_polar_stereographic_needs_no_pyproj(monkeypatch):
+    import sys
+
+    from terramech.maps import crs
+
+    x, y = np.array([-5000.0, 0.0, 6000.0]), np.array([151713.0, 121187.3, -90000.0])
+    with_pyproj = crs.scale_factor("IAU_2015:30135", x, y)
+    lon_p, lat_p = crs.to_lonlat("IAU_2015:30135", x, y)
+    monkeypatch.setitem(sys.modules, "pyproj", None)          # as after pip install terramech (no extra)
+    assert crs._pyproj_or_none() is None
+    # two paths agree; pyproj's Tissot factors are numerical derivatives, good to about 1e-11
+    assert_allclose(crs.scale_factor("IAU_2015:30135", x, y), with_pyproj, rtol=1e-9)
+    lon, lat = crs.to_lonlat("IAU_2015:30135", x, y)
+    assert_allclose(lon, lon_p, atol=1e-9)    # degrees; both are closed forms on the sphere
+    assert_allclose(lat, lat_p, atol=1e-9)
+    assert crs.check_projected("IAU_2015:30135", "test") == "IAU_2015:30135"
+    with pytest.raises(MapError, match=r'needs pyproj: pip install "terramech\[maps\]"'):
+        crs.check_projected("EPSG:32633", "test")

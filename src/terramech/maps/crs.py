@@ -11,7 +11,24 @@ import numpy as np
 
 from .errors import MapError
 
-__all__ = ["check_projected", "scale_factor", "to_lonlat", "require"]
+__all__ = ["check_projected", "scale_factor", "to_lonlat", "require", "POLAR_STEREOGRAPHIC"]
+
+POLAR_STEREOGRAPHIC = {"IAU_2015:30135": (-1.0, 1737400.0), "IAU_2015:30130": (1.0, 1737400.0)}
+"""The Moon's IAU 2015 polar stereographic systems (south, north; sphere of 1737.4 km, scale 1 at the pole).
+
+Without pyproj these are handled in closed form (J. P. Snyder, Map Projections - A Working
+Manual, USGS PP 1395 (1987), eqs. 21-1 to 21-4 for the sphere): a point at distance ``r``
+from the pole has colatitude ``2 atan(r / 2R)`` and scale factor ``k = 1 + r^2 / (4 R^2)``;
+so a site in them needs no extra.  With pyproj installed, pyproj is used.
+"""
+
+
+def _pyproj_or_none():
+    try:
+        import pyproj
+    except ImportError:
+        return None
+    return pyproj
 
 REPROJECT_HINT = ("reproject it to a projected system in metres first, e.g. for a lunar south-polar site "
                   "`gdalwarp -t_srs IAU_2015:30135 -r bilinear -tr 5 5 in.tif out.tif` (polar stereographic)")
@@ -39,6 +56,8 @@ def _crs(text: str):
 
 def check_projected(text: str, source) -> str:
     """``text`` if it names a projected system in metres; a MapError naming the fix otherwise."""
+    if text in POLAR_STEREOGRAPHIC and _pyproj_or_none() is None:
+        return text
     crs = _crs(text)
     if crs.is_geographic:
         raise MapError(f"the coordinate system {text!r} is geographic (longitude/latitude, degrees): the grid "
@@ -62,12 +81,21 @@ def _transformer(text: str):
 
 def to_lonlat(text: str, x, y):
     """(longitude, latitude) [deg] of map points."""
+    if text in POLAR_STEREOGRAPHIC and _pyproj_or_none() is None:
+        sign, radius = POLAR_STEREOGRAPHIC[text]
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        colatitude = 2.0 * np.arctan(np.hypot(x, y) / (2.0 * radius))
+        return np.degrees(np.arctan2(x, -sign * y)), sign * (90.0 - np.degrees(colatitude))
     transformer, _ = _transformer(text)
     return transformer.transform(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
 
 
 def scale_factor(text: str, x, y):
     """Point scale factor k (map length / ground length) at map points (Tissot, pyproj ``get_factors``). [-]"""
+    if text in POLAR_STEREOGRAPHIC and _pyproj_or_none() is None:
+        _, radius = POLAR_STEREOGRAPHIC[text]
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        return 1.0 + (x * x + y * y) / (4.0 * radius * radius)
     _, proj = _transformer(text)
     lon, lat = to_lonlat(text, x, y)
     factors = proj.get_factors(np.atleast_1d(lon), np.atleast_1d(lat))

@@ -299,9 +299,9 @@ class _StudyLock:
 
 
 def _study_lock(out):
-    from .route_report import check_route_replaceable
-
     from pathlib import Path
+
+    from .route_report import check_route_replaceable
 
     check_route_replaceable(Path(out))    # before the runs, not after them
     return _StudyLock(out)

@@ -35,20 +35,20 @@ def risk_map(path, profiles, segments, runs, summary) -> str:
     (dx, dy), (ox, oy) = site.spacing, site.origin
     rows, cols = site.shape
     extent = (ox - dx / 2, ox + (cols - 0.5) * dx, oy - (rows - 0.5) * dy, oy + dy / 2)
-    fig, ax = plt.subplots(figsize=(8.0, 7.0), layout="constrained")
+    fig, ax = plt.subplots(figsize=(8.0, 8.0), layout="constrained")
     shade = LightSource(azdeg=315, altdeg=35).hillshade(np.nan_to_num(z, nan=float(np.nanmean(z))),
                                                         vert_exag=2.0, dx=dx * step, dy=dy * step)
     ax.imshow(shade, cmap="gray", extent=extent, origin="upper", interpolation="nearest")
     if site.soil_class is not None:
         ids = sorted(site.classes)
-        colours = plt.get_cmap("tab10")(np.arange(len(ids)) % 10)
+        colours = plt.get_cmap("Set2")(np.arange(len(ids)) % 8)
         cmap = ListedColormap(colours)
         norm = BoundaryNorm(np.append(np.array(ids) - 0.5, ids[-1] + 0.5), cmap.N)
         classes = np.ma.masked_equal(site.soil_class[::step, ::step], 0)
         ax.imshow(classes, cmap=cmap, norm=norm, alpha=0.28, extent=extent, origin="upper", interpolation="nearest")
         for i, c in zip(ids, colours):
             ax.plot([], [], "s", color=c, alpha=0.5, label=f"class {i}: {site.classes[i].name}")
-    risk = plt.get_cmap("plasma")
+    risk = plt.get_cmap("plasma").with_extremes(bad="0.75")    # grey: a segment no run reached
     line = None
     for profile in profiles:
         name = profile.route.name
@@ -57,10 +57,12 @@ def risk_map(path, profiles, segments, runs, summary) -> str:
         k = np.clip(np.searchsorted(edges, profile.distance, side="right") - 1, 0, p.size - 1)
         pts = np.column_stack([profile.x, profile.y])
         seg = np.stack([pts[:-1], pts[1:]], axis=1)
+        ax.add_collection(LineCollection(seg, colors="white", linewidths=6.0))   # an outline for contrast
         line = LineCollection(seg, cmap=risk, norm=plt.Normalize(0.0, 1.0), linewidths=4.0)
-        line.set_array(np.nan_to_num(p[k[:-1]], nan=0.0))
+        line.set_array(np.ma.masked_invalid(p[k[:-1]]))
         ax.add_collection(line)
-        ax.annotate(name, (profile.x[0], profile.y[0]), textcoords="offset points", xytext=(6, 6), fontsize=9,
+        at = profile.x.size * 2 // 5       # the name 40 % along: the routes of one study often share a start
+        ax.annotate(name, (profile.x[at], profile.y[at]), textcoords="offset points", xytext=(8, -12), fontsize=9,
                     color="black", bbox={"boxstyle": "round", "fc": "white", "alpha": 0.7})
         mine = [d for route, term, d in zip(runs["route"], runs["termination"], runs["distance [m]"])
                 if route == name and term in ("stuck", "halted") and d is not None]
@@ -68,7 +70,7 @@ def risk_map(path, profiles, segments, runs, summary) -> str:
             ax.plot(np.interp(mine, profile.distance, profile.x), np.interp(mine, profile.distance, profile.y), "x",
                     color="red", markersize=6, label=f"stuck or halted ({name})" if len(profiles) < 4 else None)
     if line is not None:
-        fig.colorbar(line, ax=ax, shrink=0.8, label="P(stuck) in the segment")
+        fig.colorbar(line, ax=ax, shrink=0.8, label="P(stuck) in the segment (grey: not reached)")
     ax.set_xlabel("x (east) [m]")
     ax.set_ylabel("y (north) [m]")
     ax.set_aspect("equal")
@@ -76,7 +78,7 @@ def risk_map(path, profiles, segments, runs, summary) -> str:
     synthetic = " (SYNTHETIC site)" if getattr(site, "synthetic", False) else ""
     ax.set_title(f"{site.name or 'site'}{synthetic}: {summary['samples']} samples, seed {summary['seed']} ({crs})",
                  fontsize=10)
-    ax.legend(loc="lower left", fontsize=7, framealpha=0.8)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=2, fontsize=7, framealpha=0.8)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path.name
