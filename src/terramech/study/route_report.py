@@ -38,8 +38,11 @@ def segment_interval(stuck: int, runs: int):
     return stuck / runs, float(ci.low), float(ci.high)
 
 
-def paired_difference(a, b):
-    """(mean of a - b, its 95 % t interval) over pairs where both are defined; (None, None) for < 2 pairs."""
+def paired_difference(a, b, bounds=None):
+    """(mean of a - b, its 95 % t interval) over pairs where both are defined; (None, None) for < 2 pairs.
+
+    ``bounds`` clips the interval (a difference of probabilities lies in [-1, 1]).
+    """
     from scipy.stats import t
 
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
@@ -49,7 +52,10 @@ def paired_difference(a, b):
         return None, None
     mean = float(d.mean())
     half = float(t.ppf(0.975, d.size - 1) * d.std(ddof=1) / math.sqrt(d.size))
-    return mean, [mean - half, mean + half]
+    low, high = mean - half, mean + half
+    if bounds is not None:
+        low, high = max(low, bounds[0]), min(high, bounds[1])
+    return mean, [low, high]
 
 
 def _cvar95(values) -> float | None:
@@ -154,7 +160,7 @@ def _comparison(names, by_route):
             a, b = by_route[names[i]], by_route[names[j]]
             sa = [1.0 if r["termination"] == "stuck" else 0.0 for r in a]
             sb = [1.0 if r["termination"] == "stuck" else 0.0 for r in b]
-            dp, dp_int = paired_difference(sa, sb)
+            dp, dp_int = paired_difference(sa, sb, bounds=(-1.0, 1.0))
             de, de_int = paired_difference(_floats(a, "energy_per_distance"), _floats(b, "energy_per_distance"))
             out.append({"routes": [names[i], names[j]], "p_stuck_difference": dp, "p_stuck_difference_interval": dp_int,
                         "energy_per_distance_difference": de, "energy_per_distance_difference_interval": de_int,
