@@ -66,7 +66,7 @@ def routes_of(terrain) -> list:
 
 
 def _key(routes) -> tuple:
-    return tuple((r.name, tuple(map(tuple, r.points.tolist()))) for r in routes)
+    return tuple((r.name, tuple(map(tuple, r.points.tolist())), str(r.source)) for r in routes)
 
 
 @lru_cache(maxsize=16)
@@ -74,7 +74,7 @@ def _profiles(site_stamp, routes_key, spacing):
     from .route import Route
 
     site = _site(*site_stamp)
-    return tuple(Route.from_points(points, name=name).profile(site, spacing) for name, points in routes_key)
+    return tuple(Route(points, name, source).profile(site, spacing) for name, points, source in routes_key)
 
 
 def profiles_of(site_path: str, routes, spacing: float | None = None) -> tuple:
