@@ -21,7 +21,7 @@ from terramech.cli import main
 from terramech.config import builtin_scenarios
 from terramech.sim.torques import REGIMES
 
-BUILTIN = ["apollo15-traverse", "downhill-brakes", "lrv-rated-level", "slope-climb", "soft-soil"]
+BUILTIN = ["apollo15-traverse", "downhill-brakes", "lrv-rated-level", "slope-climb", "soft-soil", "south-pole-route"]
 TIME_LIMIT, TIME_STEP = 5.0, 0.02                                   # [s]
 SHORT = ["--set", 'simulation.time_limit="5 s"', "--set", 'simulation.time_step="20 ms"',
          "--set", "simulation.record_every=1"]                       # every step a row

@@ -26,7 +26,7 @@ from terramech.config import (
     validate,
 )
 
-BUILTIN = ("apollo15-traverse", "downhill-brakes", "lrv-rated-level", "slope-climb", "soft-soil")
+BUILTIN = ("apollo15-traverse", "downhill-brakes", "lrv-rated-level", "slope-climb", "soft-soil", "south-pole-route")
 SHORT = ["--set", 'simulation.time_limit="0.1 s"']  # should a broken file pass, it runs 10 steps, not 30 min
 
 
