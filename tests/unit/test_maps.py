@@ -189,3 +189,95 @@ def test_lunar_polar_stereographic_needs_no_pyproj(monkeypatch):
     assert crs.check_projected("IAU_2015:30135", "test") == "IAU_2015:30135"
     with pytest.raises(MapError, match=r'needs pyproj: pip install "terramech\[maps\]"'):
         crs.check_projected("EPSG:32633", "test")
+
+
+# ----------------------------------------------------------------------------- site files
+
+
+def _write_site(folder, layers, grid=True, crs="LOCAL", extra=""):
+    grid_text = '[grid]\nspacing = "2 m"\norigin = ["0 m", "0 m"]\n' if grid else ""
+    text = f'[site]\nname = "t"\ncrs = "{crs}"\n{grid_text}{layers}\n[[classes]]\nid = 1\npreset = "lunar-white-paper"\n'
+    (folder / "site.toml").write_text(text + extra)
+    return folder / "site.toml"
+
+
+NPZ_LAYERS = ('[layers.elevation]\nfile = "a.npz"\narray = "z"\nunits = "cm"\n'
+              '[layers.soil_class]\nfile = "a.npz"\narray = "c"\n')
+
+
+def test_npz_site_file_reads_with_units_and_grid(tmp_path):
+    np.savez(tmp_path / "a.npz", z=np.full((4, 5), 250, np.int16), c=np.ones((4, 5), np.int8))
+    site = SiteMap.read(_write_site(tmp_path, NPZ_LAYERS))
+    assert site.elevation[0, 0] == 2.5          # 250 cm
+    assert site.bounds == (0.0, -6.0, 8.0, 0.0)  # 5 columns and 4 rows of 2 m pixels from the NW centre
+    assert site.soil_class_at(3.0, -1.0) == 1
+
+
+@pytest.mark.parametrize("layers, grid, key, message", [
+    ('[layers.elevation]\nfile = "a.npz"\narray = "z"\n', True, "layers.elevation", "elevation has no unit"),
+    (NPZ_LAYERS.replace('array = "c"', 'array = "wide"'), True, "layers.soil_class", "on another grid"),
+    (NPZ_LAYERS, False, "grid", "array layers need \\[grid\\]"),
+    (NPZ_LAYERS.replace('file = "a.npz"\narray = "z"', 'file = "missing.npz"\narray = "z"'), True,
+     "layers.elevation", "not found"),
+])
+def test_bad_site_files_name_the_file_and_key(tmp_path, layers, grid, key, message):
+    np.savez(tmp_path / "a.npz", z=np.zeros((4, 5)), c=np.ones((4, 5), np.int8), wide=np.ones((4, 6), np.int8))
+    path = _write_site(tmp_path, layers, grid=grid)
+    with pytest.raises(MapError, match=rf"site.toml \[{key}\]: .*{message}"):
+        SiteMap.read(path)
+
+
+def test_geotiff_layers_in_iau_2015_30135(tmp_path):
+    from terramech.maps.geotiff import write_geotiff
+
+    z = np.arange(20.0).reshape(4, 5)
+    write_geotiff(tmp_path / "z.tif", z, (5.0, 5.0), (1000.0, 150000.0), "IAU_2015:30135", unit="metre")
+    write_geotiff(tmp_path / "c.tif", np.ones((4, 5), np.uint8), (5.0, 5.0), (1000.0, 150000.0), "IAU_2015:30135",
+                  nodata=0)
+    layers = '[layers.elevation]\nfile = "z.tif"\n[layers.soil_class]\nfile = "c.tif"\n'
+    site = SiteMap.read(_write_site(tmp_path, layers, grid=False, crs="IAU_2015:30135"))
+    assert site.origin == (1000.0, 150000.0) and site.spacing == (5.0, 5.0)   # the pixel centre, not its corner
+    assert site.elevation_at(1005.0, 150000.0) == 1.0                           # row 0, column 1
+    write_geotiff(tmp_path / "g.tif", z, (0.01, 0.01), (10.0, -85.0), "IAU_2015:30100")   # longitude/latitude
+    layers = '[layers.elevation]\nfile = "g.tif"\nunits = "m"\n'
+    with pytest.raises(MapError, match="geographic .*gdalwarp"):
+        SiteMap.read(_write_site(tmp_path, layers, grid=False, crs="IAU_2015:30135"))
+
+
+def test_rotated_geotiff_is_refused(tmp_path):
+    import rasterio
+    from rasterio.transform import Affine
+
+    with rasterio.open(tmp_path / "r.tif", "w", driver="GTiff", height=4, width=5, count=1, dtype="float64",
+                       crs="EPSG:32633", transform=Affine(5.0, 1.0, 0.0, 0.5, -5.0, 0.0)) as dst:
+        dst.write(np.zeros((4, 5)), 1)
+    layers = '[layers.elevation]\nfile = "r.tif"\nunits = "m"\n'
+    with pytest.raises(MapError, match=r"\[layers.elevation\]: r.tif is a rotated grid"):
+        SiteMap.read(_write_site(tmp_path, layers, grid=False, crs="EPSG:32633"))
+
+
+def test_synthetic_site_is_deterministic_and_labelled(tmp_path):
+    from terramech.maps.synth import HURST, synth_site, write_site
+
+    a = synth_site(200.0, 2.0, 5)
+    b = synth_site(200.0, 2.0, 5)
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+    assert set(np.unique(a[1]).tolist()) <= {1, 2, 3, 4}
+    path = write_site(tmp_path / "s", 200.0, 2.0, 5, fmt="npz")
+    assert path.read_text().startswith("# SYNTHETIC site")
+    site = SiteMap.read(path)
+    assert site.synthetic and HURST == 0.9 and "SYNTHETIC" in site.description
+    assert np.abs(site.elevation - a[0]).max() <= 0.005    # stored in whole centimetres: half a centimetre
+
+
+def test_synthetic_relief_has_the_hurst_exponent():
+    # the structure function of a self-affine surface grows as lag^(2H): fit its slope over 4 to 64 m
+    from terramech.maps.synth import HURST, RMS_AT_10M, _fractal
+
+    z = _fractal((512, 512), 2.0, np.random.default_rng(3))
+    lags = np.array([2, 4, 8, 16, 32])
+    s = [np.mean((z[:, k:] - z[:, :-k]) ** 2) for k in lags]
+    slope = np.polyfit(np.log(lags * 2.0), np.log(s), 1)[0]
+    assert abs(slope / 2 - HURST) < 0.1      # one realisation of a 1 km square: the fitted H scatters by a few 0.01
+    rms10 = math.sqrt(0.5 * (np.mean((z[:, 5:] - z[:, :-5]) ** 2) + np.mean((z[5:] - z[:-5]) ** 2)))
+    assert abs(rms10 - RMS_AT_10M) < 1e-9    # scaled to it exactly

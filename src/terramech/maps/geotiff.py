@@ -60,12 +60,13 @@ def read_geotiff(file, path, key):
 def write_geotiff(file, array, spacing, origin, crs: str, *, nodata=None, unit: str | None = None) -> None:
     """One band, north-up, ``origin`` the centre of the north-west pixel. [m]"""
     rasterio = _rasterio("writing a GeoTIFF")
-    from rasterio.transform import from_origin
+    from rasterio.transform import Affine
 
     from .crs import _crs
 
     dx, dy = spacing
-    transform = from_origin(origin[0] - dx / 2, origin[1] + dy / 2, dx, dy)
+    # the north-west corner of the north-west pixel (rasterio's from_origin, written out: it warns on affine 3)
+    transform = Affine(dx, 0.0, origin[0] - dx / 2, 0.0, -dy, origin[1] + dy / 2)
     crs_obj = rasterio.crs.CRS.from_wkt(_crs(crs).to_wkt())
     with rasterio.open(file, "w", driver="GTiff", height=array.shape[0], width=array.shape[1], count=1,
                        dtype=array.dtype, crs=crs_obj, transform=transform, nodata=nodata, compress="deflate") as dst:
