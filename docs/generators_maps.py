@@ -61,7 +61,8 @@ def georeferencing() -> str:
     e_cross = np.abs(p.cross_slope - np.arctan(k * 0.04)).max()
     chi = 2 * np.arctan(np.hypot([-5000.0, 5000.0], [151713.0, 151713.0]) / (2 * radius))
     lat, lon = -math.pi / 2 + chi, np.arctan2([-5000.0, 5000.0], [151713.0, 151713.0])
-    h = math.sin((lat[1] - lat[0]) / 2) ** 2 + math.cos(lat[0]) * math.cos(lat[1]) * math.sin((lon[1] - lon[0]) / 2) ** 2
+    h = (math.sin((lat[1] - lat[0]) / 2) ** 2
+         + math.cos(lat[0]) * math.cos(lat[1]) * math.sin((lon[1] - lon[0]) / 2) ** 2)
     geodesic = 2 * radius * math.asin(math.sqrt(h))
     rows.append(("plane z = 0.02 x + 0.04 y, IAU_2015:30135 at 85 deg S, 10 km line", f"{e_along:.1e}",
                  f"{e_cross:.1e}", f"{abs(p.length / geodesic - 1) * 100:.4f} % (map length: "

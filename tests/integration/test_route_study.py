@@ -113,7 +113,8 @@ def incline(tmp_path_factory):
     soil = {"id": 1, "name": "uncertain", "preset": "lunar-white-paper", "uncertainty": {
         "cohesion": {"distribution": "lognormal", "cov": 0.6, "correlation": "exponential", "length": "40 m"}}}
     return _scenario(tmp_path_factory.mktemp("incline"), z, np.ones(z.shape, np.int16), [soil],
-                     [{"name": "A", "waypoints": [[1, 0], [401, 0]]}, {"name": "B", "waypoints": [[1, -30], [401, -30]]}],
+                     [{"name": "A", "waypoints": [[1, 0], [401, 0]]},
+                      {"name": "B", "waypoints": [[1, -30], [401, -30]]}],
                      spacing=2.0, origin=(0.0, 10.0))
 
 

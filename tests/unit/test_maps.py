@@ -196,7 +196,8 @@ def test_lunar_polar_stereographic_needs_no_pyproj(monkeypatch):
 
 def _write_site(folder, layers, grid=True, crs="LOCAL", extra=""):
     grid_text = '[grid]\nspacing = "2 m"\norigin = ["0 m", "0 m"]\n' if grid else ""
-    text = f'[site]\nname = "t"\ncrs = "{crs}"\n{grid_text}{layers}\n[[classes]]\nid = 1\npreset = "lunar-white-paper"\n'
+    text = (f'[site]\nname = "t"\ncrs = "{crs}"\n{grid_text}{layers}\n'
+            '[[classes]]\nid = 1\npreset = "lunar-white-paper"\n')
     (folder / "site.toml").write_text(text + extra)
     return folder / "site.toml"
 
