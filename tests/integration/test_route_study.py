@@ -266,3 +266,15 @@ def test_an_interrupted_study_leaves_the_earlier_one_and_a_second_study_is_refus
     assert process.returncode == 130, stderr
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before       # the earlier study, untouched
     assert sorted(p.name for p in tmp_path.iterdir()) == [".study.lock", "study"]   # no partial directory left
+
+
+def test_vary_inputs_are_drawn_per_sample_and_shared_by_the_routes(incline):
+    study = route_study(str(incline), samples=3, seed=1, workers=1, vary=["rover.mass=normal(697 kg, 30 kg)"],
+                        plots=False)
+    masses = study.runs["rover.mass [kg]"]
+    assert masses[0] == masses[1] and masses[2] == masses[3] and masses[0] != masses[2]   # sample-major, A then B
+    assert study.summary["keys"][0]["key"] == "rover.mass"
+    field = study.summary["field"]
+    assert field["uncertain"] == {"1": ["cohesion"]} and 0.0 <= field["negative_fraction"] <= 1e-10
+    assert math.isclose(abs(field["frame_angle_deg"]), 0.0, abs_tol=1e-6) or \
+        math.isclose(abs(field["frame_angle_deg"]), 180.0, abs_tol=1e-6)   # the routes run east: the frame too

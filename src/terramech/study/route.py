@@ -246,6 +246,7 @@ def route_study(scenario: str, *, samples: int, seed: int, routes=(), vary=(), o
                  "overrides": list(overrides)}
         segments, runs, summary = analyse(study, profiles, names, keys, values, rows, edges, cross_slope_limit)
         summary["execution"] = {k: (round(v, 3) if isinstance(v, float) else v) for k, v in info.items()}
+        summary["field"] = _field_report(base, route_objects)
         from .. import __version__
 
         summary["terramech_version"] = __version__
@@ -257,6 +258,19 @@ def route_study(scenario: str, *, samples: int, seed: int, routes=(), vary=(), o
     finally:
         if lock is not None:
             lock.release()
+
+
+def _field_report(base, routes) -> dict:
+    """The realisations' grid: its cells, orientation and the embedding's report (negative eigenvalues set to 0)."""
+    from ..maps.scenario import field_of
+
+    field = field_of(base.terrain.site, routes, base.terrain.spacing, base.terrain.field.spacing)
+    for c, names in field.uncertain.items():
+        for name in names:
+            field._embedding(field.site.classes[c].uncertainty[name])
+    return {"spacing": field.spacing, "shape": list(field.shape), "frame_angle_deg": math.degrees(field.angle),
+            "uncertain": {str(c): names for c, names in field.uncertain.items()},
+            "negative_fraction": field.negative_fraction}
 
 
 def _toml_string(text: str) -> str:
