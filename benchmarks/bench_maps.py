@@ -18,11 +18,12 @@ What it measures (CPU time is ``time.process_time`` of this process, wall time
    100 x 1000 grid, the same model, scaled to the corridor's 400 000 cells;
 3. **route study**: ``terramech.study.route.route_study`` of a 10 km route over a gently
    rough synthetic strip with four uncertain parameters, ``--realisations`` realisations on
-   the local pool (every core), wall time, CPU time of this process and its workers, and the
-   peak resident memory of this process and
-   of its largest worker (``ru_maxrss``), extrapolated to 1000 realisations (the runs are
-   independent: the cost grows linearly); and the same study of a quarter of the
-   realisations on a Dask LocalCluster with 1 and then 2 workers;
+   the local pool (every core), wall time extrapolated to 1000 realisations (the runs are
+   independent: the cost grows linearly); the CPU time of a fifth of them in this process
+   on one numba thread (what a realisation costs a core, whatever else runs) and that
+   process's peak resident memory (``ru_maxrss``, one worker's worth; the pool holds one
+   such process per core and the parent); and a quarter of the realisations on a Dask
+   LocalCluster with 1 and then 2 workers;
 4. **synth**: ``terramech.maps.synth.synth_site`` of the 4 km^2 site at 1 m (2000 x 2000).
 """
 
@@ -150,25 +151,31 @@ def route_studies(realisations: int) -> dict:
 
     import distributed
 
+    from terramech.study.execution import default_workers
     from terramech.study.route import route_study
 
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
         scenario = _strip(Path(tmp))
-        usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+        # in this process, one numba thread: what a realisation costs a core, and a worker's memory
+        route_study(str(scenario), samples=1, seed=99, workers=1, plots=False)     # the kernel loaded
+        inproc = max(2, realisations // 5)
         start, cpu = time.perf_counter(), time.process_time()
+        route_study(str(scenario), samples=inproc, seed=3, workers=1, plots=False)
+        in_wall, in_cpu = time.perf_counter() - start, time.process_time() - cpu
+        worker_peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+        cores = default_workers()
+        start = time.perf_counter()
         study = route_study(str(scenario), samples=realisations, seed=1, out=Path(tmp) / "out")
-        wall, cpu = time.perf_counter() - start, time.process_time() - cpu
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
-        workers_cpu = (after.ru_utime + after.ru_stime) - (usage.ru_utime + usage.ru_stime)
-        self_peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-        child_peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
+        wall = time.perf_counter() - start
         route = study.summary["routes"][0]
+        per = in_cpu / inproc
         out["pool"] = {"realisations": realisations, "workers": study.summary["execution"]["workers"],
-                       "wall_s": wall, "wall_per_realisation_s": wall / realisations, "cpu_main_s": cpu,
-                       "cpu_workers_s": workers_cpu, "cpu_per_realisation_s": (cpu + workers_cpu) / realisations,
-                       "extrapolated_1000_wall_s": wall / realisations * 1000.0,
-                       "peak_rss_main_mb": self_peak, "peak_rss_largest_worker_mb": child_peak,
+                       "wall_s": wall, "extrapolated_1000_wall_s": wall / realisations * 1000.0,
+                       "in_process_realisations": inproc, "in_process_wall_s": in_wall,
+                       "cpu_per_realisation_s": per, "cpu_1000_on_all_cores_s": per * 1000.0 / cores,
+                       "peak_rss_one_process_mb": worker_peak,
+                       "peak_rss_estimate_mb": worker_peak * (cores + 1),
                        "route_length_m": route["length"], "termination_counts": route["termination_counts"],
                        "p_stuck": route["p_stuck"]}
         quarter = max(4, realisations // 4)

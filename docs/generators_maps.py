@@ -65,8 +65,8 @@ def georeferencing() -> str:
          + math.cos(lat[0]) * math.cos(lat[1]) * math.sin((lon[1] - lon[0]) / 2) ** 2)
     geodesic = 2 * radius * math.asin(math.sqrt(h))
     rows.append(("plane z = 0.02 x + 0.04 y, IAU_2015:30135 at 85 deg S, 10 km line", f"{e_along:.1e}",
-                 f"{e_cross:.1e}", f"{abs(p.length / geodesic - 1) * 100:.4f} % (map length: "
-                 f"{abs(route.length / geodesic - 1) * 100:.3f} %)"))
+                 f"{e_cross:.1e}", f"relative error {abs(p.length / geodesic - 1):.1e} (the map's length: "
+                 f"{abs(route.length / geodesic - 1):.1e})"))
     z = np.zeros((50, 80))
     z[20, 37] = 5.0
     spike = SiteMap.from_arrays(z, 4.0, soil_class=np.ones(z.shape, int), classes=site.classes)
@@ -237,12 +237,15 @@ def bench_maps() -> str:
         f"| one realisation of 4 soil parameters over 10 km × 1 km at 5 m, median CPU | "
         f"**{f['cached_cpu_median_s']:.3f} s** (the first of a study, embeddings included: {f['first_cpu_s']:.2f} s; "
         f"gstools' default generator, scaled from 100 × 1000 cells: {f['gstools_cpu_s_scaled']:.0f} s) | ≤ 0.15 s |",
-        f"| {pool['realisations']} realisations of a {pool['route_length_m'] / 1e3:.0f} km route, end to end, "
-        f"{pool['workers']} local workers | {pool['wall_s']:.0f} s wall, {pool['cpu_per_realisation_s']:.2f} CPU-s "
-        f"per realisation; **extrapolated to 1000: {pool['extrapolated_1000_wall_s'] / 60:.1f} min wall** "
-        f"(linear: the realisations are independent) | ≤ 6 min |",
-        f"| peak memory of that study | {pool['peak_rss_main_mb']:.0f} MB (main process), "
-        f"{pool['peak_rss_largest_worker_mb']:.0f} MB (largest worker) | ≤ 3 GB |",
+        f"| a realisation of a {pool['route_length_m'] / 1e3:.0f} km route, end to end (field, terrain, run, "
+        f"segments), CPU of one core, {pool['in_process_realisations']} in one process | "
+        f"**{pool['cpu_per_realisation_s']:.2f} CPU-s**: 1000 on all {m['cores']} cores "
+        f"**{pool['cpu_1000_on_all_cores_s'] / 60:.1f} min** of CPU each (extrapolated, linear) | ≤ 6 min wall |",
+        f"| {pool['realisations']} realisations on the local pool ({pool['workers']} workers), wall under the load "
+        f"above | {pool['wall_s']:.0f} s; extrapolated linearly to 1000: "
+        f"{pool['extrapolated_1000_wall_s'] / 60:.0f} min wall | ≤ 6 min |",
+        f"| peak memory | {pool['peak_rss_one_process_mb']:.0f} MB a process; about "
+        f"{pool['peak_rss_estimate_mb'] / 1024:.1f} GB for the pool and its parent | ≤ 3 GB |",
         f"| Dask LocalCluster, {d1['realisations']} realisations, 1 and 2 workers | {d1['wall_s']:.0f} s and "
         f"{d2['wall_s']:.0f} s wall: **{r['dask_speedup_2_over_1']:.2f}× faster with 2** | linear in workers |",
         f"| synthetic 4 km² site at 1 m (2000 × 2000) | **{y['cpu_s']:.2f} s CPU** ({y['wall_s']:.2f} s wall) | "
