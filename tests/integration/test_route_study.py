@@ -11,6 +11,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -250,14 +251,16 @@ def test_an_interrupted_study_leaves_the_earlier_one_and_a_second_study_is_refus
     route_study(str(incline), samples=2, seed=1, out=out, workers=1, plots=False)
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     process = subprocess.Popen([sys.executable, "-m", "terramech", "route", str(incline), "--samples", "2000",
-                                "--seed", "1", "--workers", "1", "--out", str(out), "--quiet"],
+                                "--seed", "1", "--workers", "2", "--out", str(out), "--quiet"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
-        deadline = time.monotonic() + 60
-        while not (tmp_path / ".study.lock").exists():       # the long study holds --out
+        deadline = time.monotonic() + 120
+        children = Path(f"/proc/{process.pid}/task/{process.pid}/children")
+        # the long study holds --out, and its pool is running (a child process): it is past its imports
+        while not ((tmp_path / ".study.lock").exists() and children.read_text().split()):
             assert time.monotonic() < deadline and process.poll() is None
             time.sleep(0.2)
-        time.sleep(1.0)
+        time.sleep(2.0)
         status, _, stderr = cli("route", incline, "--samples", 2, "--seed", 9, "--out", out, "--quiet")
         assert status == 2 and "another terramech route study is writing there now" in stderr
     finally:

@@ -62,6 +62,10 @@ def _length(text, option, unit="m"):
 
 
 def handle(args) -> int:
+    # what the study imports later, imported now: a Ctrl-C inside an import can make Python die of SIGINT at exit
+    from .. import run  # noqa: F401
+    from ..sim import batch  # noqa: F401
+    from ..study import execution, route_report  # noqa: F401
     from ..study.montecarlo import check_count, check_seed
     from ..study.route import SlipCheck, route_study
     from . import UsageError
