@@ -97,7 +97,7 @@ class WheelResistance:
         return self.contact.wheel
 
     def evaluate(self, normal_load, slip=None, *, speed=None, angular_speed=None,
-                 bulldozing=True, braked=False) -> WheelForces:
+                 bulldozing=True, braked=False, slip_angle=None) -> WheelForces:
         """Every force on the wheel at a load and a slip.
 
         Parameters
@@ -115,6 +115,10 @@ class WheelResistance:
             Whether the wheel bulldozes (a leading wheel, decision D13).
         braked : bool or array_like of bool
             Whether the brakes are engaged (selects the rolling coefficient, eq. 15).
+        slip_angle : array_like, optional
+            beta = atan2(v_lateral, |v_longitudinal|) in [-pi/2, pi/2]: with it the
+            record is a :class:`~terramech.lateral.LateralWheelForces` with
+            ``lateral_force`` (beyond the paper, :mod:`terramech.lateral`). [rad]
 
         Returns
         -------
@@ -127,8 +131,16 @@ class WheelResistance:
         # "no" and "false" are truthy strings: only real booleans (or boolean arrays) are switches
         bulldozing = check_flag(owner, "bulldozing", bulldozing, arrays=True)
         braked = check_flag(owner, "braked", braked, arrays=True)
-        check_shapes(owner, normal_load=normal_load, slip=slip, bulldozing=bulldozing, braked=braked)
-        return self._evaluate(normal_load, slip, bulldozing, braked)
+        if slip_angle is None:
+            check_shapes(owner, normal_load=normal_load, slip=slip, bulldozing=bulldozing, braked=braked)
+            return self._evaluate(normal_load, slip, bulldozing, braked)
+        from .lateral import check_slip_angle, paper_lateral
+
+        slip_angle = check_slip_angle(owner, slip_angle)
+        check_shapes(owner, normal_load=normal_load, slip=slip, bulldozing=bulldozing, braked=braked,
+                     slip_angle=slip_angle)
+        return paper_lateral(self.contact.soil, self.contact.wheel,
+                             self._evaluate(normal_load, slip, bulldozing, braked), slip_angle)
 
     def _evaluate(self, normal_load, slip, bulldozing, braked) -> WheelForces:
         """``evaluate`` without input checks, for callers that validated already."""

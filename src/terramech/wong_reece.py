@@ -220,7 +220,8 @@ class WongReeceResistance:
         w = self.contact.wheel
         return w.radius + self.grouser_factor * w.grouser_height
 
-    def evaluate(self, normal_load, slip=None, *, speed=None, angular_speed=None) -> WongReeceForces:
+    def evaluate(self, normal_load, slip=None, *, speed=None, angular_speed=None,
+                 slip_angle=None) -> WongReeceForces:
         """Every force on the wheel at a load and a slip (arrays broadcast, as WheelResistance).
 
         Parameters
@@ -232,13 +233,24 @@ class WongReeceResistance:
             s = 0. [-]
         speed, angular_speed : array_like, optional
             Wheel translational speed V [m/s] and rotational rate omega [rad/s].
+        slip_angle : array_like, optional
+            beta in [-pi/2, pi/2]: with it the record is a
+            :class:`~terramech.lateral.LateralWongReeceForces` with ``lateral_force`` and
+            ``aligning_moment`` (Ishigami et al. 2007, :mod:`terramech.lateral`). [rad]
         """
         owner = f"{_OWNER}.evaluate"
         normal_load = check_normal_load(owner, normal_load)
         slip = checked_slip(owner, slip, speed, angular_speed, self.contact.wheel.radius)
-        check_shapes(owner, normal_load=normal_load, slip=slip)
+        if slip_angle is not None:
+            from .lateral import check_slip_angle, wong_reece_at_angle
+
+            slip_angle = check_slip_angle(owner, slip_angle)
+        check_shapes(owner, normal_load=normal_load, slip=slip, slip_angle=slip_angle)
         self.contact.soil.require("shear_modulus", "the shear stress of the Wong-Reece model")
-        return self._evaluate(normal_load, slip)
+        if slip_angle is None:
+            return self._evaluate(normal_load, slip)
+        self.contact.soil.require("unit_weight", "the sidewall bulldozing (Ishigami et al. 2007)")
+        return wong_reece_at_angle(self, normal_load, slip, slip_angle)
 
     def _evaluate(self, normal_load, slip) -> WongReeceForces:
         """``evaluate`` without input checks.
