@@ -298,6 +298,9 @@ def render(figures: dict) -> str:
       "drive, rolling-friction and efficiency values; the record's own figures (a crew's slope estimate, a gross "
       "battery figure that includes the radio and TV) are coarse. The paper's model is pessimistic mainly "
       "through its bulldozing term ([model.md](model.md#known-limits-of-the-papers-model)).\n")
+    out.append("## Sideways force\n")
+    out.append("Both models' sideways force and drawbar pull against 189 measured slip-angle runs of a smooth wheel "
+               "in sand: [lateral-validation.md](lateral-validation.md).\n")
     return "\n".join(out).rstrip("\n") + "\n"
 
 

@@ -6,7 +6,7 @@ module: every field of the planar record plus ``lateral_force`` (positive to the
 wheel's left; it opposes the lateral travel) and, for Wong–Reece, ``aligning_moment``.
 
 * White paper model (:mod:`terramech.formulas.lateral`): one Mohr–Coulomb limit shared
-  along the slip velocity (decision D-L2) and eq. (17) on the wheel's side (D-L3).
+  along the slip velocity (decision D25) and eq. (17) on the wheel's side (D26).
   ``tractive_force`` and ``drawbar_pull`` become the longitudinal share of that limit;
   at beta = 0 they are the planar values, bit for bit.
 * Wong–Reece (Ishigami, Miwa, Nagatani & Yoshida 2007, J. Field Robotics 24(3)):
@@ -16,9 +16,9 @@ wheel's left; it opposes the lateral travel) and, for Wong–Reece, ``aligning_m
   ``F_u = int R_b(h) (r - h cos theta) dtheta`` with Hegedus's per-width resistance
   ``R_b(h) = D1 (c h + D2 gamma h**2 / 2)``, ``h = r (cos theta - cos theta_1)``,
   ``D1 = cot X_c + tan(X_c + phi)``, ``D2 = cot X_c + cot(X_c)**2 tan phi``,
-  ``X_c = pi/4 - phi/2``; weighted by |sin beta| (decision D-L3).  The longitudinal
+  ``X_c = pi/4 - phi/2``; weighted by |sin beta| (decision D26).  The longitudinal
   outputs are those of the planar solve at every beta: Ishigami's directions are
-  independent (decision D-L4).
+  independent (decision D27).
 """
 
 from __future__ import annotations
@@ -76,7 +76,7 @@ def _at_zero(beta, planar, value):
 
 
 def paper_lateral(soil, wheel, forces: WheelForces, slip_angle) -> LateralWheelForces:
-    """The white paper model's record at a slip angle, from its planar record (decisions D-L1 to D-L3)."""
+    """The white paper model's record at a slip angle, from its planar record (decisions D24 to D26)."""
     tx, ty = fl.shared_tractive_force(forces.ideal_tractive_force, forces.slip, slip_angle, forces.contact_length,
                                       soil.shear_modulus)
     side = fl.sidewall_bulldozing(forces.sinkage, forces.contact_length, forces.rupture_length, soil.cohesion,
@@ -121,7 +121,7 @@ def wong_reece_at_angle(model, normal_load, slip, slip_angle) -> LateralWongReec
 
 
 def wong_reece_lateral(model, forces: WongReeceForces, slip, slip_angle) -> LateralWongReeceForces:
-    """Lateral shear and sidewall over the solved contact of ``forces`` (decision D-L4).
+    """Lateral shear and sidewall over the solved contact of ``forces`` (decision D27).
 
     The contact (theta_1, theta_m, theta_2, n) is the planar solve's; the lateral
     shear displacement is ``j_y = r rho sin(beta) (theta_1 - theta)`` with rho = |v| / (omega r)

@@ -1,4 +1,4 @@
-"""Sideways force of the white paper's wheel model (beyond the paper, decisions D-L1 to D-L4).
+"""Sideways force of the white paper's wheel model (beyond the paper, decisions D24 to D27).
 
 The paper's model is planar: it has no force across the wheel.  A wheel whose travel
 makes a slip angle beta = atan2(v_lateral, |v_longitudinal|) with its heading gets,
@@ -7,13 +7,13 @@ in this extension,
 * a shared Mohr–Coulomb limit: the soil's thrust capacity of eq. (25), or eq. (26)'s
   first bracket with grousers, is one limit for both directions; it is mobilised by
   eq. (23)'s Janosi–Hanamoto bracket at the magnitude of the slip *vector* and points
-  along the slip velocity of the rim (decision D-L2);
+  along the slip velocity of the rim (decision D25);
 * sidewall bulldozing: eq. (17) with eqs. (18)-(21) applied to the side of the wheel
   (a vertical blade, alpha = pi/2, as wide as the contact length l of eq. (24) and as
-  deep as the sinkage z), weighted by |sin beta| (decision D-L3).
+  deep as the sinkage z), weighted by |sin beta| (decision D26).
 
 The slip s keeps its meaning of eq. (22) with decision D3, with V the wheel's travel
-speed |v| (decision D-L1, the convention of the measured slip-angle data).  With
+speed |v| (decision D24, the convention of the measured slip-angle data).  With
 beta = 0 the slip vector is exactly (s, 0).
 """
 
@@ -26,7 +26,7 @@ __all__ = ["slip_vector", "longitudinal_slip", "shared_tractive_force", "sidewal
 
 
 def slip_vector(slip, slip_angle):
-    """The rim's slip velocity over the ground in the wheel's frame, as a ratio (decision D-L1).
+    """The rim's slip velocity over the ground in the wheel's frame, as a ratio (decision D24).
 
     ``(u - v_x, -v_y) / max(u, |v|)`` with u = omega r the rim speed and
     (v_x, v_y) = |v| (cos beta, sin beta) the wheel's travel velocity, written in s and
@@ -57,7 +57,7 @@ def slip_vector(slip, slip_angle):
 
 
 def longitudinal_slip(slip, slip_angle):
-    """Slip of eq. (22) / decision D3 with V = v_x, the travel speed along the heading (decision D-L4). [-]
+    """Slip of eq. (22) / decision D3 with V = v_x, the travel speed along the heading (decision D27). [-]
 
     From u = omega r and v_x = |v| cos beta in the units of :func:`slip_vector`: driving,
     ``s + (1 - s) 2 sin(beta/2)**2``; braked, ``(s + 2 sin(beta/2)**2) / max(1 + s, cos beta)``
@@ -70,12 +70,14 @@ def longitudinal_slip(slip, slip_angle):
     half = xp.sin(0.5 * beta)
     versine = 2.0 * half * half
     scale = xp.maximum(1.0 + s, xp.cos(beta))
-    braked = (s + versine) / xp.where(scale > 0.0, scale, 1.0)
+    # (s + versine) is u - v_x, which loses its digits when both are tiny: the ratio is in [-1, 1] exactly,
+    # and the clip keeps rounding there
+    braked = xp.minimum(xp.maximum((s + versine) / xp.where(scale > 0.0, scale, 1.0), -1.0), 1.0)
     return xp.where(s >= 0.0, s + (1.0 - s) * versine, xp.where(scale > 0.0, braked, 0.0 * s))
 
 
 def shared_tractive_force(ideal_tractive_force, slip, slip_angle, contact_length, shear_modulus):
-    """Thrust along and across the wheel from one shared Mohr–Coulomb limit (decision D-L2).
+    """Thrust along and across the wheel from one shared Mohr–Coulomb limit (decision D25).
 
     ``H = H_ideal f(|s_vec|)`` with f eq. (23)'s bracket (Janosi & Hanamoto 1961) at the
     shear displacement |s_vec| l, split along the slip vector of :func:`slip_vector`:
@@ -110,7 +112,7 @@ def shared_tractive_force(ideal_tractive_force, slip, slip_angle, contact_length
 
 def sidewall_bulldozing(sinkage, contact_length, rupture_length, cohesion, friction_angle, unit_weight, K_c,
                         K_gamma, slip_angle):
-    """Bulldozing of the wheel's side moving across the soil: eq. (17) on the side (decision D-L3).
+    """Bulldozing of the wheel's side moving across the soil: eq. (17) on the side (decision D26).
 
     ``R_side = R_b(z, alpha = pi/2, l_0, width = l) |sin beta|``: eq. (17) for a vertical
     blade (the wheel's side) as wide as the contact length l (eq. 24) and as deep as the
