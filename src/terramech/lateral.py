@@ -16,7 +16,7 @@ wheel's left; it opposes the lateral travel) and, for Wong–Reece, ``aligning_m
   ``F_u = int R_b(h) (r - h cos theta) dtheta`` with Hegedus's per-width resistance
   ``R_b(h) = D1 (c h + D2 gamma h**2 / 2)``, ``h = r (cos theta - cos theta_1)``,
   ``D1 = cot X_c + tan(X_c + phi)``, ``D2 = cot X_c + cot(X_c)**2 tan phi``,
-  ``X_c = pi/4 - phi/2``; weighted by |sin beta| (decision D26).  The longitudinal
+  ``X_c = pi/4 - phi/2``; weighted by the lateral slip |s_y| (decision D26).  The longitudinal
   outputs are those of the planar solve at every beta: Ishigami's directions are
   independent (decision D27).
 """
@@ -80,7 +80,8 @@ def paper_lateral(soil, wheel, forces: WheelForces, slip_angle) -> LateralWheelF
     tx, ty = fl.shared_tractive_force(forces.ideal_tractive_force, forces.slip, slip_angle, forces.contact_length,
                                       soil.shear_modulus)
     side = fl.sidewall_bulldozing(forces.sinkage, forces.contact_length, forces.rupture_length, soil.cohesion,
-                                  soil.friction_angle, soil.unit_weight, soil.K_c, soil.K_gamma, slip_angle)
+                                  soil.friction_angle, soil.unit_weight, soil.K_c, soil.K_gamma,
+                                  fl.slip_vector(forces.slip, slip_angle)[1])
     values = forces.as_dict()
     values["tractive_force"] = _at_zero(slip_angle, forces.tractive_force, tx)
     values["drawbar_pull"] = _at_zero(slip_angle, forces.drawbar_pull, tx - forces.total_resistance)
@@ -165,7 +166,7 @@ def wong_reece_lateral(model, forces: WongReeceForces, slip, slip_angle) -> Late
     # sidewall: h is the rim's depth below the undisturbed surface at the node's own angle
     h = np.maximum(np.cos(theta) - np.cos(t1)[:, None], 0.0) * r
     wall = (d1 * (c * h + 0.5 * d2 * gamma * h * h) * (r - h * np.cos(theta)) * weight).sum(axis=1)
-    lateral = lateral_shear - np.sin(beta) * wall
+    lateral = lateral_shear + fl.slip_vector(s, beta)[1] * wall      # weighted by s_y (decision D26)
     values = forces.as_dict()
     values["slip"] = slip
     scalar = all(np.ndim(v) == 0 for v in (slip_angle, slip, forces.entry_angle))

@@ -90,10 +90,10 @@ def test_sidewall_bulldozing_by_hand():
     #   0.5 l (2 z c K_c + gamma z^2 K_gamma) = 0.05 (20 + 4)               = 1.2
     #   l_0^3 gamma / 3 (pi/2 - phi) = 3.7037e-8 x 666.67 x 1.047198         = 2.58569e-5
     #   c l_0^2 (1 + tan 60 deg) = 100 x 1.11111e-5 x 2.7320508               = 3.03561e-3
-    #   R = 1.20306147 N; at beta = 30 deg the side gets R sin(beta) = 0.60153 N, against the travel
+    #   R = 1.20306147 N; at a lateral slip s_y = -0.5 the side gets 0.5 R = 0.60153 N, against the travel
     phi = math.radians(30.0)
     l0 = 0.01 * math.tan(0.25 * math.pi - 0.5 * phi) ** 2
-    side = sidewall_bulldozing(0.01, 0.1, l0, 100.0, phi, 2000.0, 10.0, 20.0, math.radians(30.0))
+    side = sidewall_bulldozing(0.01, 0.1, l0, 100.0, phi, 2000.0, 10.0, 20.0, -0.5)
     assert side == pytest.approx(-1.20306147 * 0.5, rel=1e-8)        # the hand sum's 9 digits
     # the same as eq. (17)'s own function at alpha = pi/2 (where its cot(alpha) is 6e-17)
     assert -side / 0.5 == pytest.approx(bulldozing_resistance(0.01, 0.5 * math.pi, l0, 0.1, 100.0, phi, 2000.0, 10.0,
@@ -157,7 +157,7 @@ def test_paper_model_shares_the_limit_between_the_directions():
     f0 = paper().evaluate(283.5, slip=0.2)
     f = paper().evaluate(283.5, slip=0.2, slip_angle=math.radians(30.0))
     side = sidewall_bulldozing(f.sinkage, f.contact_length, f.rupture_length, LUNAR.cohesion, LUNAR.friction_angle,
-                               LUNAR.unit_weight, LUNAR.K_c, LUNAR.K_gamma, math.radians(30.0))
+                               LUNAR.unit_weight, LUNAR.K_c, LUNAR.K_gamma, slip_vector(0.2, math.radians(30.0))[1])
     shear = f.lateral_force - side
     ideal = ideal_tractive_force(f.contact_area, 283.5, LUNAR.cohesion, LUNAR.friction_angle)
     assert math.hypot(f.tractive_force, shear) < ideal
@@ -195,7 +195,8 @@ def _wong_reece_lateral_by_quad(model, load, slip, beta):
                  for a, z in ((t2, tm_), (tm_, t1)))
     side = integrate.quad(wall, t2, t1, epsrel=1e-12)[0]
     sign = math.copysign(1.0, beta)
-    return f, -sign * r * b * shear - math.sin(beta) * side, -sign * r * b * moment
+    travel = 1.0 - slip if slip >= 0.0 else 1.0               # |v| over max(omega r, |v|)
+    return f, -sign * r * b * shear - travel * math.sin(beta) * side, -sign * r * b * moment
 
 
 @pytest.mark.parametrize("slip, beta_deg", [(0.3, 15.0), (0.0, 45.0), (-0.4, 30.0), (0.8, 80.0)])

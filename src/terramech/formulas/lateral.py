@@ -10,7 +10,7 @@ in this extension,
   along the slip velocity of the rim (decision D25);
 * sidewall bulldozing: eq. (17) with eqs. (18)-(21) applied to the side of the wheel
   (a vertical blade, alpha = pi/2, as wide as the contact length l of eq. (24) and as
-  deep as the sinkage z), weighted by |sin beta| (decision D26).
+  deep as the sinkage z), weighted by the lateral slip |s_y| (decision D26).
 
 The slip s keeps its meaning of eq. (22) with decision D3, with V the wheel's travel
 speed |v| (decision D24, the convention of the measured slip-angle data).  With
@@ -111,13 +111,15 @@ def shared_tractive_force(ideal_tractive_force, slip, slip_angle, contact_length
 
 
 def sidewall_bulldozing(sinkage, contact_length, rupture_length, cohesion, friction_angle, unit_weight, K_c,
-                        K_gamma, slip_angle):
+                        K_gamma, lateral_slip):
     """Bulldozing of the wheel's side moving across the soil: eq. (17) on the side (decision D26).
 
-    ``R_side = R_b(z, alpha = pi/2, l_0, width = l) |sin beta|``: eq. (17) for a vertical
+    ``R_side = R_b(z, alpha = pi/2, l_0, width = l) |s_y|``: eq. (17) for a vertical
     blade (the wheel's side) as wide as the contact length l (eq. 24) and as deep as the
     sinkage z (eq. 8), with l_0 of eq. (19) and K_c, K_gamma of eqs. (20)-(21),
-    weighted by the share |sin beta| of the travel that is sideways.  With alpha = pi/2
+    weighted by the lateral slip |s_y| = |v_y| / max(omega r, |v|) of :func:`slip_vector`,
+    the share of the wheel's speed scale that is sideways (sin beta for a braked or
+    free-rolling wheel, (1 - s) sin beta for a driven one).  With alpha = pi/2
     eq. (17)'s wedge factor b sin(alpha + phi) / (2 sin alpha cos phi) is b / 2.
 
     Parameters
@@ -130,8 +132,8 @@ def sidewall_bulldozing(sinkage, contact_length, rupture_length, cohesion, frict
         l_0, eq. (19). [m]
     cohesion, friction_angle, unit_weight, K_c, K_gamma : array_like
         c [Pa], phi [rad], gamma [N/m^3], eqs. (20)-(21) [-].
-    slip_angle : array_like
-        beta in [-pi/2, pi/2]. [rad]
+    lateral_slip : array_like
+        s_y of :func:`slip_vector`, in [-1, 1]; negative for a wheel moving to its left. [-]
 
     Returns
     -------
@@ -139,7 +141,7 @@ def sidewall_bulldozing(sinkage, contact_length, rupture_length, cohesion, frict
         The side's bulldozing force, signed against the lateral travel (negative for beta > 0). [N]
     """
     xp = namespace(sinkage, contact_length, rupture_length, cohesion, friction_angle, unit_weight, K_c, K_gamma,
-                   slip_angle)
+                   lateral_slip)
     z = xp.maximum(xp.asarray(sinkage), 0.0)
     l0, phi = xp.asarray(rupture_length), xp.asarray(friction_angle)
     c, gamma = xp.asarray(cohesion), xp.asarray(unit_weight)
@@ -147,4 +149,4 @@ def sidewall_bulldozing(sinkage, contact_length, rupture_length, cohesion, frict
     blade = (0.5 * xp.asarray(contact_length) * (2.0 * z * c * xp.asarray(K_c) + gamma * z * z * xp.asarray(K_gamma))
              + l0 * l0 * l0 * gamma / 3.0 * (0.5 * xp.pi - phi)
              + c * l0 * l0 * (1.0 + xp.tan(0.25 * xp.pi + 0.5 * phi)))
-    return -blade * xp.sin(xp.asarray(slip_angle))
+    return blade * xp.asarray(lateral_slip)
