@@ -62,3 +62,14 @@ def test_the_lateral_validation_matches_its_page(tmp_path, capsys):
     assert figure.stat().st_size > 10_000                       # drawn headless (Agg)
     runs = module.load_runs()
     assert runs["slip"].size == 189 and sorted(set(runs["slip_angle"])) == [0, 15, 30, 45, 60, 75, 90]
+
+
+def test_the_mujoco_host_example_drives_its_rover(capsys):
+    # the simulation developers' page's example: a rover on a rough height field for 10 s at a 2 m/s rim speed
+    runpy.run_path(str(EXAMPLES / "mujoco_host.py"), run_name="__main__")
+    lines = capsys.readouterr().out.strip().splitlines()
+    x = float(lines[0].split()[2])
+    assert x > -15.0 + 5.0                           # it set off from x = -15 m and drove (slip well below 1)
+    assert [line.split()[0] for line in lines[1:]] == ["normal_load", "sinkage", "slip", "slip_angle",
+                                                       "tractive_force", "resistance", "lateral_force", "regime",
+                                                       "stuck"]

@@ -1,6 +1,7 @@
 """The compiled wheel law of the 3-D host: one wheel's load, slip and forces from its contact state.
 
-The white paper's pipeline (eqs. 7-27) is :func:`terramech.sim.kernel.wheel_forces`, the
+The white paper's pipeline (eqs. 7-27) is :func:`terramech.sim.kernel.wheel_forces` (its form with the
+soil's tangents given, ``_wheel_forces``), the
 planar kernel's own transcription, called here unchanged; this module adds only what a
 3-D engine needs around it, in the order and with the names of
 :mod:`terramech.formulas.lateral`:
@@ -20,14 +21,14 @@ import math
 import numpy as np
 from numba import njit
 
-from ..sim.kernel import shear_factor, wheel_forces
+from ..sim.kernel import _wheel_forces, shear_factor
 
 __all__ = ["SOIL_FIELDS", "WHEEL_FIELDS", "OUT_FIELDS", "static_load", "relaxed_slip", "shared_thrust",
            "sidewall_blade", "wheel_law", "soil_row"]
 
-#: Columns of a wheel's soil row (SoilParameter attribute names).
+#: Columns of a wheel's soil row: SoilParameter attribute names, then three constant tangents of phi.
 SOIL_FIELDS = ("k_c", "k_phi", "n", "cohesion", "friction_angle", "unit_weight", "shear_modulus", "N_q", "N_c",
-               "N_gamma", "K_c", "K_gamma")
+               "N_gamma", "K_c", "K_gamma", "tan_phi", "tan_rupture", "tan_passive")
 #: Columns of a wheel's parameter row: WheelParameter values, then the host's per-wheel constants.
 WHEEL_FIELDS = ("diameter", "width", "rolling_coefficient", "grouser_count", "grouser_height", "leading",
                 "damping_ratio", "mass_share", "relaxation_floor")
@@ -38,8 +39,10 @@ N_OUT = len(OUT_FIELDS)
 
 
 def soil_row(soil) -> np.ndarray:
-    """A SoilParameter as the float row of :data:`SOIL_FIELDS`."""
-    return np.array([float(getattr(soil, name)) for name in SOIL_FIELDS])
+    """A SoilParameter as the float row of :data:`SOIL_FIELDS` (the tangents as the planar kernel computes them)."""
+    phi = soil.friction_angle
+    return np.array([float(getattr(soil, name)) for name in SOIL_FIELDS[:12]]
+                    + [math.tan(phi), math.tan(0.25 * math.pi - 0.5 * phi), math.tan(0.25 * math.pi + 0.5 * phi)])
 
 
 @njit(cache=True, error_model="numpy")
@@ -73,13 +76,18 @@ def shared_thrust(ideal, slip_x, slip_y, contact_length, shear_modulus):
 
 
 @njit(cache=True, error_model="numpy")
-def sidewall_blade(sinkage, contact_length, rupture_length, cohesion, friction_angle, unit_weight, K_c, K_gamma):
-    """Eq. (17) at alpha = pi/2 for the wheel's side, width l (formulas.lateral.sidewall_bulldozing / |s_y|). [N]"""
+def sidewall_blade(sinkage, contact_length, rupture_length, cohesion, friction_angle, unit_weight, K_c, K_gamma,
+                   tan_passive=np.nan):
+    """Eq. (17) at alpha = pi/2 for the wheel's side, width l (formulas.lateral.sidewall_bulldozing / |s_y|). [N]
+
+    ``tan_passive`` is tan(pi/4 + phi/2), computed here when not given.
+    """
     z = sinkage if sinkage > 0.0 else 0.0
     l0 = rupture_length
+    passive = tan_passive if tan_passive == tan_passive else math.tan(0.25 * math.pi + 0.5 * friction_angle)
     return (0.5 * contact_length * (2.0 * z * cohesion * K_c + unit_weight * z * z * K_gamma)
             + l0 * l0 * l0 * unit_weight / 3.0 * (0.5 * math.pi - friction_angle)
-            + cohesion * l0 * l0 * (1.0 + math.tan(0.25 * math.pi + 0.5 * friction_angle)))
+            + cohesion * l0 * l0 * (1.0 + passive))
 
 
 @njit(cache=True, error_model="numpy")
@@ -100,9 +108,9 @@ def wheel_law(sinkage, sinkage_rate, rim_speed, v_x, v_y, slip_x, slip_y, dt, so
         load += 2.0 * wheel[6] * math.sqrt(stiffness * wheel[7]) * sinkage_rate
         if load < 0.0:
             load = 0.0
-    z, length, _, _, _, total, ideal, most, _, _, _ = wheel_forces(
+    z, length, _, _, _, total, ideal, most, _, _, _ = _wheel_forces(
         load, diameter, width, wheel[2], wheel[3], wheel[4], wheel[5] > 0.5, k_c, k_phi, n, c, phi, gamma, K,
-        soil[7], soil[8], soil[9], soil[10], soil[11])
+        soil[7], soil[8], soil[9], soil[10], soil[11], soil[12], soil[13], soil[14])
     # relaxed slip vector over the contact length (floored: a wheel off the ground keeps a lag)
     sigma = length if length > wheel[8] else wheel[8]
     speed = math.sqrt(v_x * v_x + v_y * v_y)
@@ -111,8 +119,8 @@ def wheel_law(sinkage, sinkage_rate, rim_speed, v_x, v_y, slip_x, slip_y, dt, so
     if lateral:
         slip_y = relaxed_slip(slip_y, -v_y, scale, sigma, dt)
         h_x, h_y = shared_thrust(ideal, slip_x, slip_y, length, K)
-        t = math.tan(0.25 * math.pi - 0.5 * phi)
-        side = sidewall_blade(z, length, z * t * t, c, phi, gamma, soil[10], soil[11]) * slip_y
+        t = soil[13]
+        side = sidewall_blade(z, length, z * t * t, c, phi, gamma, soil[10], soil[11], soil[14]) * slip_y
     else:
         slip_y = 0.0
         h_x = ideal * shear_factor(slip_x, length, K)
