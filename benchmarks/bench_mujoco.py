@@ -28,13 +28,10 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_wheel import machine  # noqa: E402
-
 import mujoco  # noqa: E402
 import mujoco.batch  # noqa: E402
+from bench_wheel import machine  # noqa: E402
 
 import terramech as tm  # noqa: E402
 from terramech.mujoco import Terramechanics  # noqa: E402

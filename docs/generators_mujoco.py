@@ -76,8 +76,9 @@ def bench_mujoco() -> str:
         "",
         "| | MuJoCo's share | terramech's share | goal for terramech's share |",
         "|---|---|---|---|",
-        f"| one rover (`mj_step1`, `apply`, `mj_step2`) | {b['split_us']:.1f} µs | **{b['terramech_share_us']:.1f} µs** "
-        f"(`apply` alone {b['apply_us']:.1f} µs) | ≤ {b['target_serial_us']:g} µs |",
+        f"| one rover (`mj_step1`, `apply`, `mj_step2`) | {b['split_us']:.1f} µs | "
+        f"**{b['terramech_share_us']:.1f} µs** (`apply` alone {b['apply_us']:.1f} µs) | "
+        f"≤ {b['target_serial_us']:g} µs |",
         f"| batch of {b['nsim']} (`mujoco.batch`, persistent, 1 thread) | {b['batch_engine_us']:.1f} µs | "
         f"**{b['batch_terramech_share_us']:.1f} µs** | ≤ {b['target_batch_us']:g} µs |",
         f"| baseline: four `WheelResistance.evaluate(load, slip=, slip_angle=)` calls | | "

@@ -8,8 +8,16 @@ import mujoco
 import mujoco.batch
 import numpy as np
 import pytest
-from mujoco_models import (HALF_BASE, LRV_MASS, LRV_WHEELS, LUNAR_G, ROCKER_BOGIE_WHEELS, lrv_xml,
-                           rocker_bogie_xml, slope_plane)
+from mujoco_models import (
+    HALF_BASE,
+    LRV_MASS,
+    LRV_WHEELS,
+    LUNAR_G,
+    ROCKER_BOGIE_WHEELS,
+    lrv_xml,
+    rocker_bogie_xml,
+    slope_plane,
+)
 from scipy import optimize
 
 import terramech as tm
