@@ -175,14 +175,12 @@ def render(figures: dict) -> str:
 
 
 def draw(figures: dict, path: Path = FIGURE) -> Path:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # no pyplot: nothing global, headless (Agg) by construction
 
     runs, pred = figures["runs"], figures["predictions"]
     angles = [e["angle"] for e in figures["table"]]
-    fig, axes = plt.subplots(2, len(angles), figsize=(2.2 * len(angles), 5.2), sharey="row", sharex=True)
+    fig = Figure(figsize=(2.2 * len(angles), 5.2), layout="constrained")
+    axes = fig.subplots(2, len(angles), sharey="row", sharex=True)
     for j, angle in enumerate(angles):
         rows = runs["slip_angle"] == angle
         order = np.argsort(runs["slip"][rows])
@@ -201,10 +199,8 @@ def draw(figures: dict, path: Path = FIGURE) -> Path:
             if i == 1:
                 ax.set_xlabel("slip")
     axes[0, 0].legend(fontsize=7)
-    fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=90)
-    plt.close(fig)
     return path
 
 
