@@ -358,3 +358,65 @@ def test_inputs_are_checked():
         Terramechanics(model, LRV_WHEELS, soil="lunar-white-paper", wheel_model="wong_reece")
     with pytest.raises(ParameterError, match="4 wheels"):
         Terramechanics(model, LRV_WHEELS, soil=["lunar-white-paper"] * 3)
+
+
+# --------------------------------------------------------------------------- the Wong-Reece model in the host
+
+
+def test_the_compiled_wong_reece_law_equals_the_model():
+    from terramech.formulas.lateral import longitudinal_slip
+    from terramech.mujoco.law import soil_row
+    from terramech.mujoco.law_wong_reece import new_field, wong_reece_law, wr_row
+
+    model = tm.WongReeceResistance(tm.WheelSoilContact(LUNAR, tm.WheelParameter(diameter=0.818, width=0.23)))
+    soil, wr, field = soil_row(LUNAR), wr_row(model), new_field()
+    rng = np.random.default_rng(4)
+    for _ in range(40):
+        t1 = rng.uniform(0.05, 0.6)
+        s, beta = rng.uniform(-0.9, 0.95), rng.uniform(-1.4, 1.4)
+        rho = 1.0 - s if s >= 0.0 else 1.0 / (1.0 + s)
+        load, tractive, resistance, torque, side, moment, _ = wong_reece_law(
+            t1, longitudinal_slip(s, beta), rho * math.sin(beta), slip_vector(s, beta)[1], soil, 0.818, 0.23, 0.0,
+            wr, True, field)
+        f = model.evaluate(load, slip=s, slip_angle=beta)
+        # the model solves the entry angle back from the load to 1e-13 in W (dW/W ~ 3 dtheta/theta), and both
+        # transcriptions sum the same nodes: agreement to ~1e-12, held at 1e-9
+        assert f.entry_angle == pytest.approx(t1, rel=1e-9)
+        assert f.tractive_force == pytest.approx(tractive, rel=1e-9, abs=1e-9)
+        assert f.total_resistance == pytest.approx(resistance, rel=1e-9)
+        assert f.driving_torque == pytest.approx(torque, rel=1e-9, abs=1e-9)
+        assert f.lateral_force == pytest.approx(side, rel=1e-9)
+        assert f.aligning_moment == pytest.approx(moment, rel=1e-9)
+
+
+def test_a_wong_reece_rover_at_rest_and_driving():
+    model = mujoco.MjModel.from_xml_string(lrv_xml(actuator="motor"))
+    host = Terramechanics(model, LRV_WHEELS, soil="lunar-white-paper", leading=LEADING, wheel_model="wong-reece")
+    data = mujoco.MjData(model)
+    run(model, data, host, 3.0)
+    assert host.normal_load.sum() == pytest.approx(LRV_MASS * LUNAR_G, rel=5e-3)     # the weight, 0.5 %
+    for _ in range(int(20.0 / model.opt.timestep)):
+        data.ctrl[:] = 20.0 + 400.0 * (1.0 - data.qvel[0])
+        host.step(data)
+    # steady: one torque on all four wheels, the thrusts balance the resistances (rolling friction is 0 here)
+    assert host.tractive_force.sum() == pytest.approx(host.resistance.sum(), rel=1e-3)
+    assert np.all(host.slip > 0.0) and data.qvel[0] == pytest.approx(1.0, rel=2e-2)
+    # the load is the model's at the sinkage and the slip: its own solve gives the sinkage back (1e-3: the
+    # damper's residual rate in steady motion)
+    wr = tm.WongReeceResistance(tm.WheelSoilContact(LUNAR, tm.WheelParameter(diameter=0.818, width=0.23)))
+    assert host.sinkage == pytest.approx(wr.evaluate(host.normal_load, slip=host.slip).sinkage, rel=1e-3)
+
+
+def test_the_compiled_cache_is_dropped_when_a_source_changes(tmp_path):
+    from terramech.mujoco import _cache
+
+    (tmp_path / "host._host_step-1.py311.nbi").write_bytes(b"index")
+    (tmp_path / "host._host_step-1.py311.1.nbc").write_bytes(b"code")
+    assert _cache.fresh(tmp_path)                        # no stamp yet: whatever is cached may be stale
+    assert not list(tmp_path.glob("*.nb?"))
+    (tmp_path / "law.wheel_law-1.py311.nbi").write_bytes(b"index")
+    assert not _cache.fresh(tmp_path)                    # same sources: the cache stays
+    assert list(tmp_path.glob("*.nbi"))
+    (tmp_path / _cache.STAMP).write_text("an older digest", encoding="utf-8")
+    assert _cache.fresh(tmp_path) and not list(tmp_path.glob("*.nb?"))
+    assert "sim/kernel.py" in "/".join(p.as_posix() for p in _cache.SOURCES)

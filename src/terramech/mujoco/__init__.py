@@ -13,7 +13,11 @@ try:
 except ImportError as error:     # pragma: no cover - the extra is part of the test extra
     raise ImportError("terramech.mujoco needs MuJoCo: pip install 'terramech[mujoco]'") from error
 
-from .host import WHEEL_MODELS, Terramechanics
-from .terrain import HeightField, terrain_point
+from . import _cache
+
+_cache.fresh()              # before the compiled modules load: their cache must not outlive an edit of its sources
+
+from .host import WHEEL_MODELS, Terramechanics  # noqa: E402
+from .terrain import HeightField, terrain_point  # noqa: E402
 
 __all__ = ["Terramechanics", "HeightField", "terrain_point", "WHEEL_MODELS"]

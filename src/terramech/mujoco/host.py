@@ -16,16 +16,18 @@ import math
 import numpy as np
 from numba import njit
 
+from ..contact import WheelSoilContact as tm_contact
 from ..errors import ParameterError, suggest
 from ..sim.torques import REGIME_TOLERANCE, REGIMES
 from ..soil import SoilParameter
 from ..wheel import WheelParameter
 from .law import N_OUT, SOIL_FIELDS, WHEEL_FIELDS, soil_row, wheel_law
+from .law_wong_reece import MAX_NODES, N_WRF, WR_FIELDS, wong_reece_host_law, wr_row
 from .terrain import HFIELD, PLANE, terrain_point
 
 __all__ = ["Terramechanics", "WHEEL_MODELS"]
 
-WHEEL_MODELS = ("white-paper",)
+WHEEL_MODELS = ("white-paper", "wong-reece")
 #: speed below which the motion resistance fades linearly to zero (a plastic force regularised at rest) [m/s]
 CREEP_SPEED = 0.01
 #: a wheel moving forward faster than this propels (the regimes' second inequality) [m/s]
@@ -52,8 +54,10 @@ class Terramechanics:
     wheel : WheelParameter or sequence, optional
         Diameter, width, rolling friction and grousers; by default the cylinder's radius and
         length with no rolling friction and no grousers.
-    wheel_model : str
-        ``"white-paper"``.
+    wheel_model : str or WongReeceResistance
+        ``"white-paper"``, or ``"wong-reece"`` (Wong's default options), or a
+        ``WongReeceResistance`` whose options (a0, a1, rear angle, slip-sinkage options,
+        grouser factor) every wheel uses.
     lateral : bool
         The sideways force (decisions D25, D26); False makes it exactly zero.
     leading : bool or sequence of bool
@@ -69,6 +73,11 @@ class Terramechanics:
         import mujoco
 
         owner = "Terramechanics"
+        from ..wong_reece import WongReeceResistance
+
+        wong = wheel_model if isinstance(wheel_model, WongReeceResistance) else None
+        if wong is not None:
+            wheel_model = "wong-reece"
         if wheel_model not in WHEEL_MODELS:
             raise ParameterError(f"{owner}.wheel_model = {wheel_model!r} is not one of {list(WHEEL_MODELS)}"
                                  f"{suggest(str(wheel_model), WHEEL_MODELS)}", field="wheel_model", value=wheel_model)
@@ -131,11 +140,20 @@ class Terramechanics:
                                 for p, ld, m in zip(params, lead, share)])
         assert self.params.shape[1] == len(WHEEL_FIELDS)
         self.wheel_parameters = tuple(params)
+        options = []
+        for p, s in zip(params, soils):
+            base = wong if wong is not None else WongReeceResistance(tm_contact(s, p))
+            options.append(wr_row(WongReeceResistance(tm_contact(s, p), base.a0, base.a1, rear_angle=base.rear_angle,
+                                                      sinkage_exponent_slope=base.sinkage_exponent_slope,
+                                                      lyasko=base.lyasko, grouser_factor=base.grouser_factor)))
+        self._wr = np.array(options)
+        assert self._wr.shape[1] == len(WR_FIELDS)
         kind, origin, frame, size, nrow, ncol, samples = _terrain_arrays(model, data, self.terrain_geom)
         # the compiled step's constants, packed into few arrays (each argument costs the call ~0.3 us)
         self._ints = np.stack([self.body, self.geom, self.dof, self.root], axis=1).astype(np.int64)
-        self._wheel = np.concatenate([self.axle_sign[:, None], self.soil, self.params], axis=1)
-        self._tint = np.array([kind, nrow, ncol, 1 if lateral else 0], dtype=np.int64)
+        self._wheel = np.concatenate([self.axle_sign[:, None], self.soil, self.params, self._wr], axis=1)
+        self._tint = np.array([kind, nrow, ncol, 1 if lateral else 0, WHEEL_MODELS.index(wheel_model)],
+                              dtype=np.int64)
         self._tfloat = np.concatenate([origin, frame, size, [model.opt.timestep]])
         self._samples = samples
         self._state = np.zeros((1, nw, 2))          # relaxed slip (s_x, s_y) per wheel
@@ -268,6 +286,11 @@ class Terramechanics:
         return self._column(N_OUT)
 
     @property
+    def aligning_moment(self):
+        """Moment of the lateral shear about the terrain normal (Wong–Reece; 0 for the white paper model). [N m]"""
+        return self._column(N_OUT + 2)
+
+    @property
     def regime(self):
         """Regime code per wheel, index into ``terramech.sim.torques.REGIMES`` (decision D19, from the torques)."""
         return self._column(N_OUT + 1).astype(np.int8)
@@ -330,6 +353,9 @@ def _cross(a0, a1, a2, b0, b1, b2):
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
+# Cached on disk; numba keys the cache by this file's time stamp alone, though the code links in the laws of
+# law.py, law_wong_reece.py and sim/kernel.py: terramech.mujoco._cache.fresh() drops the package's cache when any
+# of them changed.
 @njit(cache=True, error_model="numpy")
 def _host_step(gpos, gmat, cvel, com, xipos, qact, xfrc, ints, wheel, tint, tfloat, samples, state, out):
     """Every wheel of every simulation: observe, contact, wheel law, wrench (see the module docstring).
@@ -338,14 +364,15 @@ def _host_step(gpos, gmat, cvel, com, xipos, qact, xfrc, ints, wheel, tint, tflo
     wheel; ``tint`` (kind, nrow, ncol, lateral) and ``tfloat`` (origin, frame, size, dt).
     """
     nsim, nw = state.shape[0], state.shape[1]
-    kind, nrow, ncol, lateral = tint[0], tint[1], tint[2], tint[3] == 1
+    kind, nrow, ncol, lateral, wong = tint[0], tint[1], tint[2], tint[3] == 1, tint[4] == 1
     origin, frame, size, dt = tfloat[0:3], tfloat[3:12], tfloat[12:16], tfloat[16]
-    ns = len(SOIL_FIELDS)
+    ns, nwp = len(SOIL_FIELDS), len(WHEEL_FIELDS)
     res = np.empty(N_OUT)
+    field = np.zeros((N_WRF, MAX_NODES))
     for k in range(nsim):
         for i in range(nw):
             b, g, o = ints[i, 0], ints[i, 1], ints[i, 3]
-            soil, params = wheel[i, 1:1 + ns], wheel[i, 1 + ns:]
+            soil, params, wr = wheel[i, 1:1 + ns], wheel[i, 1 + ns:1 + ns + nwp], wheel[i, 1 + ns + nwp:]
             r = 0.5 * params[0]
             sign = wheel[i, 0]
             # observe: centre, axle (positive spin rolls forward), velocity at the centre, spin
@@ -387,32 +414,43 @@ def _host_step(gpos, gmat, cvel, com, xipos, qact, xfrc, ints, wheel, tint, tflo
             v_y = vx * lx + vy * ly + vz * lz
             rate = -(vx * nx + vy * ny + vz * nz)
             # the wheel law
-            wheel_law(depth if depth > 0.0 else 0.0, rate, r * spin, v_x, v_y, state[k, i, 0], state[k, i, 1], dt,
-                      soil, params, lateral, res)
+            spin_torque, moment = 0.0, 0.0
+            if wong:
+                spin_torque, moment = wong_reece_host_law(depth if depth > 0.0 else 0.0, rate, r * spin, v_x, v_y,
+                                                          state[k, i, 0], state[k, i, 1], dt, soil, params, wr,
+                                                          lateral, field, res)
+            else:
+                wheel_law(depth if depth > 0.0 else 0.0, rate, r * spin, v_x, v_y, state[k, i, 0], state[k, i, 1],
+                          dt, soil, params, lateral, res)
             state[k, i, 0], state[k, i, 1] = res[7], res[8]
             if depth <= 0.0:
                 for j in range(7):
                     res[j] = 0.0
+                spin_torque, moment = 0.0, 0.0
             load, thrust, resistance, side = res[0], res[2], res[3], res[4]
             creep = v_x / CREEP_SPEED if abs(v_x) < CREEP_SPEED else (1.0 if v_x > 0.0 else -1.0)
             drag = -resistance * creep
-            # the wrench at the centre of mass: contact forces at the rim point, resistance at the centre
-            fx = load * nx + thrust * ex + side * lx
-            fy = load * ny + thrust * ey + side * ly
-            fz = load * nz + thrust * ez + side * lz
+            # the wrench at the centre of mass: contact forces at the rim point, resistance at the centre; a
+            # Wong-Reece wheel's thrust acts at the centre with its own torque of the shear about the axle
+            at_rim = 0.0 if wong else thrust
+            at_centre = drag + (thrust if wong else 0.0)
+            fx = load * nx + at_rim * ex + side * lx
+            fy = load * ny + at_rim * ey + side * ly
+            fz = load * nz + at_rim * ez + side * lz
             mx, my, mz = xipos[k, b, 0], xipos[k, b, 1], xipos[k, b, 2]
             t1 = _cross(qx - mx, qy - my, qz - mz, fx, fy, fz)
-            t2 = _cross(cx - mx, cy - my, cz - mz, drag * ex, drag * ey, drag * ez)
-            xfrc[k, b, 0] = fx + drag * ex
-            xfrc[k, b, 1] = fy + drag * ey
-            xfrc[k, b, 2] = fz + drag * ez
-            xfrc[k, b, 3] = t1[0] + t2[0]
-            xfrc[k, b, 4] = t1[1] + t2[1]
-            xfrc[k, b, 5] = t1[2] + t2[2]
+            t2 = _cross(cx - mx, cy - my, cz - mz, at_centre * ex, at_centre * ey, at_centre * ez)
+            xfrc[k, b, 0] = fx + at_centre * ex
+            xfrc[k, b, 1] = fy + at_centre * ey
+            xfrc[k, b, 2] = fz + at_centre * ez
+            xfrc[k, b, 3] = t1[0] + t2[0] - spin_torque * ax + moment * nx
+            xfrc[k, b, 4] = t1[1] + t2[1] - spin_torque * ay + moment * ny
+            xfrc[k, b, 5] = t1[2] + t2[2] - spin_torque * az + moment * nz
             # record; the regime from the torques (section IV, decision D19), brakes not modelled here
             for j in range(N_OUT):
                 out[k, i, j] = res[j]
             out[k, i, N_OUT] = math.atan2(v_y, abs(v_x))
+            out[k, i, N_OUT + 2] = moment
             motor = qact[k, ints[i, 2]]
             over = motor > (1.0 - REGIME_TOLERANCE) * r * res[5] and motor > 0.0
             propels = motor > 0.0 and v_x > MOVING_SPEED
