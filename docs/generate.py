@@ -964,7 +964,7 @@ def figures(ws, images=IMAGES) -> list[Path]:
     import matplotlib
 
     matplotlib.use("Agg")
-    from terramech.sim import plots
+    from terramech.plotting import rover as plots
 
     images.mkdir(parents=True, exist_ok=True)
     written = []

@@ -43,6 +43,7 @@ def _quiet_start():
 _previous_handlers = _quiet_start()
 
 from . import formulas, sim
+from ._version import __version__  # noqa: E402
 from .contact import ContactState, WheelSoilContact
 from .errors import ConfigError, ParameterError, SimulationError, TerramechError
 from .formulas import slip_ratio
@@ -57,8 +58,6 @@ from .soil import SoilParameter, soil_presets
 from .study import montecarlo, sweep
 from .wheel import WheelParameter
 from .wong_reece import WongReeceForces, WongReeceResistance
-
-__version__ = "0.1.0"
 
 
 def _restore(previous):

@@ -46,10 +46,30 @@ def run_scenario(scenario: str = DEFAULT_SCENARIO, overrides=(), out=None, *, pr
     notes = []
     written = None
     if out is not None:
-        written, notes = write_run(Path(out), summary, result, resolved_toml(config), plots=plots,
-                                   scenario_name=config.scenario.name)
+        written, notes = write_run(Path(out), summary, result, resolved_toml(config),
+                                   figures=_figures(result) if plots else None, scenario_name=config.scenario.name)
     return {"summary": summary, "result": result, "config": config, "label": label, "out": written,
             "notes": notes}
+
+
+def _figures(result, index: int = 0):
+    """What :func:`write_run` calls to draw rover ``index``'s dashboard and profile into its directory.
+
+    The drawing reads the ``config.toml`` already written there (motor limits, stops); without
+    matplotlib it draws nothing and says so in a note.
+    """
+
+    def draw(directory: Path) -> list[str]:
+        try:
+            from .plotting.rover import plot_dashboard, plot_profile
+
+            plot_dashboard(result, index, directory / "dashboard.png")
+            plot_profile(result, index, directory / "profile.png", terrain=result.terrain)
+        except ImportError:
+            return ['plots skipped: matplotlib is not installed (pip install "terramech[plot]")']
+        return []
+
+    return draw
 
 
 def run_batch(runs, *, record=False, progress=None) -> list[dict]:

@@ -19,7 +19,7 @@ from numpy.testing import assert_allclose
 
 import terramech
 from terramech.cli import main
-from terramech.sim import plots
+from terramech.plotting import rover as plots
 
 matplotlib.use("Agg")  # no display in tests; the figures draw on the Agg canvas anyway
 

@@ -100,7 +100,7 @@ def interrupt_plots(monkeypatch):
     def ctrl_c(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr("terramech.sim.plots.plot_profile", ctrl_c)
+    monkeypatch.setattr("terramech.plotting.rover.plot_profile", ctrl_c)
 
 
 def test_interrupt_while_writing_leaves_nothing(monkeypatch, tmp_path):
@@ -151,7 +151,7 @@ def test_a_killed_run_leaves_no_complete_looking_directory(tmp_path):
     # SIGKILL while the plots are drawn: no cleanup runs at all
     script = textwrap.dedent(f"""
         import os, signal
-        import terramech.sim.plots as plots
+        import terramech.plotting.rover as plots
         from terramech.run import run_scenario
 
         def die(*args, **kwargs):
@@ -175,6 +175,6 @@ def test_write_run_refuses_to_replace_a_file(written, tmp_path):
     target = tmp_path / "result"
     target.write_text("precious", encoding="utf-8")
     with pytest.raises(TerramechError, match="exists and is not a plain directory"):
-        results.write_run(target, outcome["summary"], outcome["result"], "", plots=False)
+        results.write_run(target, outcome["summary"], outcome["result"], "")
     assert target.read_text(encoding="utf-8") == "precious"
     assert hidden(tmp_path) == []

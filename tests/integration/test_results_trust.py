@@ -45,7 +45,7 @@ def copy(written, tmp_path):
 def _writer(out, summary, result, config_toml, name, barrier, failures):
     barrier.wait(timeout=60)  # all eight start writing at once
     try:
-        results.write_run(out, summary, result, config_toml, plots=False, scenario_name=name)
+        results.write_run(out, summary, result, config_toml, scenario_name=name)
     except BaseException as error:  # reported to the test, which fails on any
         failures.put(f"{name}: {type(error).__name__}: {error}")
         raise
@@ -238,5 +238,5 @@ def test_write_run_refuses_a_path_without_a_name(written, tmp_path, monkeypatch,
     outcome, _ = written
     monkeypatch.chdir(tmp_path)
     with pytest.raises(ResultError, match="names no results directory of its own"):
-        results.write_run(out, outcome["summary"], outcome["result"], "", plots=False)
+        results.write_run(out, outcome["summary"], outcome["result"], "")
     assert list(tmp_path.iterdir()) == []

@@ -169,7 +169,7 @@ def test_ctrl_c_from_outside_during_formatting_is_not_swallowed(tmp_path):
     try:
         timer.start()
         with pytest.raises(KeyboardInterrupt):
-            results.write_run(tmp_path / "result", {"termination": "completed"}, result, "", plots=False)
+            results.write_run(tmp_path / "result", {"termination": "completed"}, result, "")
     finally:
         armed.clear()
         timer.cancel()

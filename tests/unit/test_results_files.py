@@ -83,7 +83,7 @@ def test_csv_of_an_unrecorded_run_is_empty():
 
 def test_write_run_makes_the_parents_and_writes_the_summary(tmp_path):
     out = tmp_path / "deep" / "er" / "run"
-    written, notes = results.write_run(out, {"distance": 1.0}, hand_result(), "x = 1\n", plots=False)
+    written, notes = results.write_run(out, {"distance": 1.0}, hand_result(), "x = 1\n")
     assert written == out and notes == []
     document = json.loads((out / "summary.json").read_text(encoding="utf-8"))
     assert document["distance"] == 1.0 and document["scenario"] == ""       # no scenario name given
@@ -98,21 +98,21 @@ def test_write_run_makes_the_parents_and_writes_the_summary(tmp_path):
     assert out.stat().st_mode & 0o7777 == 0o777 & ~umask
 
 
-def test_write_run_draws_the_plots_unless_told_not_to(tmp_path):
+def test_write_run_draws_the_plots_it_is_given(tmp_path):
     pytest.importorskip("matplotlib")
-    from terramech.run import run_scenario
+    from terramech.run import _figures, run_scenario
 
     outcome = run_scenario("apollo15-traverse", ['simulation.time_limit="0.4 s"', 'simulation.time_step="20 ms"'])
     out = tmp_path / "run"
     results.write_run(out, outcome["summary"], outcome["result"], resolved_toml(outcome["config"]),
-                      scenario_name="demo")
+                      figures=_figures(outcome["result"]), scenario_name="demo")
     assert (out / "dashboard.png").stat().st_size > 0 and (out / "profile.png").stat().st_size > 0
     assert json.loads((out / "summary.json").read_text(encoding="utf-8"))["scenario"] == "demo"
 
 
 def test_load_result_reads_back_what_was_written(tmp_path):
     out = tmp_path / "run"
-    results.write_run(out, SUMMARY, hand_result(), CONFIG, plots=False)
+    results.write_run(out, SUMMARY, hand_result(), CONFIG)
     loaded = terramech.load_result(out)
     assert loaded.config["scenario"]["name"] == "apollo15-traverse" and loaded.summary["distance"] == 1.0
     assert loaded.units["speed"] == "m/s" and loaded.units["axle2_1.normal_load"] == "N"
@@ -126,7 +126,7 @@ def test_load_result_reads_back_what_was_written(tmp_path):
 def test_load_result_refuses_a_result_without_its_rows(tmp_path, csv):
     # a run records at least its first step: a timeseries without rows is a damaged result
     out = tmp_path / "run"
-    results.write_run(out, SUMMARY, hand_result(), CONFIG, plots=False)
+    results.write_run(out, SUMMARY, hand_result(), CONFIG)
     header = (out / "timeseries.csv").read_text(encoding="utf-8").split("\n")[0]
     if csv == "header only":
         (out / "timeseries.csv").write_text(header + "\n", encoding="utf-8")
@@ -138,42 +138,70 @@ def test_load_result_refuses_a_result_without_its_rows(tmp_path, csv):
         terramech.load_result(out)
 
 
-def test_write_run_draws_both_plots_of_the_chosen_rover_with_the_terrain(tmp_path, monkeypatch):
+def test_write_run_hands_the_figures_the_directory_before_its_summary(tmp_path):
+    # the results writer draws nothing: it calls figures(directory) with config.toml and the
+    # timeseries written and summary.json not yet, and passes its notes on
+    seen = {}
+
+    def figures(directory):
+        seen["files"] = sorted(p.name for p in directory.iterdir())
+        seen["directory"] = directory
+        (directory / "figure.png").write_bytes(b"drawn")
+        return ["a note"]
+
+    out, notes = results.write_run(tmp_path / "run", {"distance": 1.0}, hand_result(), "x = 1\n", figures=figures)
+    assert seen["files"] == ["config.toml", "timeseries.csv"]
+    assert seen["directory"].name.startswith(".run.partial-")
+    assert notes == ["a note"] and (out / "figure.png").read_bytes() == b"drawn"
+    assert sorted(p.name for p in out.iterdir()) == ["config.toml", "figure.png", "summary.json", "timeseries.csv"]
+
+
+def test_write_run_without_figures_writes_only_the_data(tmp_path):
+    out, notes = results.write_run(tmp_path / "run", {"distance": 1.0}, hand_result(), "")
+    assert notes == [] and sorted(p.name for p in out.iterdir()) == ["config.toml", "summary.json", "timeseries.csv"]
+
+
+def test_the_run_figures_are_both_plots_of_the_chosen_rover_with_the_terrain(tmp_path, monkeypatch):
+    from terramech.run import _figures
+
     calls = []
-    monkeypatch.setattr("terramech.sim.plots.plot_dashboard",
+    monkeypatch.setattr("terramech.plotting.rover.plot_dashboard",
                         lambda result, index, path: calls.append(("dashboard", index, path.name)))
-    monkeypatch.setattr("terramech.sim.plots.plot_profile",
+    monkeypatch.setattr("terramech.plotting.rover.plot_profile",
                         lambda result, index, path, terrain: calls.append(("profile", index, path.name, terrain)))
     result = hand_result(rovers=2)
     result.terrain = "the terrain"
-    results.write_run(tmp_path / "run", {"distance": 1.0}, result, "", index=1)
+    results.write_run(tmp_path / "run", {"distance": 1.0}, result, "", index=1, figures=_figures(result, 1))
     assert calls == [("dashboard", 1, "dashboard.png"), ("profile", 1, "profile.png", "the terrain")]
 
 
-def test_write_run_without_matplotlib_says_how_to_get_the_plots(tmp_path, monkeypatch):
-    monkeypatch.setitem(sys.modules, "terramech.sim.plots", None)     # import fails as without matplotlib
-    out, notes = results.write_run(tmp_path / "run", {"distance": 1.0}, hand_result(), "")
+def test_the_run_figures_without_matplotlib_say_how_to_get_the_plots(tmp_path, monkeypatch):
+    from terramech.run import _figures
+
+    monkeypatch.setitem(sys.modules, "terramech.plotting.rover", None)     # import fails as without matplotlib
+    out, notes = results.write_run(tmp_path / "run", {"distance": 1.0}, hand_result(), "",
+                                   figures=_figures(hand_result()))
     assert notes == ['plots skipped: matplotlib is not installed (pip install "terramech[plot]")']
     assert (out / "summary.json").is_file() and not (out / "dashboard.png").exists()
 
 
 def test_summary_json_is_indented_and_refuses_nan(tmp_path):
     out = tmp_path / "run"
-    results.write_run(out, {"distance": 1.0}, hand_result(), "", plots=False)
+    results.write_run(out, {"distance": 1.0}, hand_result(), "")
     assert (out / "summary.json").read_text(encoding="utf-8").startswith('{\n  "distance": 1.0,\n  "scenario": ""')
     # NaN is not JSON: refused, and nothing is left behind
     with pytest.raises(ValueError):
-        results.write_run(tmp_path / "nan", {"distance": float("nan")}, hand_result(), "", plots=False)
+        results.write_run(tmp_path / "nan", {"distance": float("nan")}, hand_result(), "")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
 
 
 def test_replacing_a_result_parks_the_old_one_beside_it(tmp_path, monkeypatch):
     out = tmp_path / "run"
-    results.write_run(out, {"distance": 1.0}, hand_result(), "", plots=False)
+    results.write_run(out, {"distance": 1.0}, hand_result(), "")
     moves = []
     real_replace = os.replace
     monkeypatch.setattr(os, "replace", lambda src, dst: (moves.append((Path(src), Path(dst))), real_replace(src, dst)))
-    results.write_run(out, {"distance": 2.0}, hand_result(), "", plots=False)
+    results.write_run(out, {"distance": 2.0}, hand_result(), "")
     # first the old result to a hidden placeholder in the same directory (a rename, not a copy), then the new in
     (old_src, old_dst), (new_src, new_dst) = moves
     assert old_src == out and old_dst.parent == tmp_path and old_dst.name.startswith(".run.old-")

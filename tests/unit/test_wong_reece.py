@@ -266,7 +266,7 @@ def test_broadcasts_like_scalars():
 
 
 def test_a_batch_solved_in_blocks_is_the_batch_solved_whole(monkeypatch):
-    import terramech.wong_reece as module
+    import terramech.wong_reece.model as module  # where WongReeceResistance reads _BLOCK
 
     rng = np.random.default_rng(2)
     loads, slips = rng.uniform(-10, 1000, (30, 70)), rng.uniform(-1, 1, (30, 70))

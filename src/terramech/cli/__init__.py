@@ -34,7 +34,7 @@ class ArgumentParser(argparse.ArgumentParser):
 
 
 def build_parser() -> ArgumentParser:
-    from .. import __version__
+    from .._version import __version__
 
     parser = ArgumentParser(
         prog="terramech",

@@ -113,9 +113,14 @@ def timeseries_csv(result, index: int = 0) -> str:
     return buffer.getvalue()
 
 
-def write_run(out: Path, summary: dict, result, config_toml: str, *, index: int = 0, plots: bool = True,
+def write_run(out: Path, summary: dict, result, config_toml: str, *, index: int = 0, figures=None,
               scenario_name: str = "") -> tuple[Path, list[str]]:
     """Write one rover's results to ``out`` atomically; returns (out, notes).
+
+    ``figures``, if given, is called with the directory being written (``config.toml``
+    and ``timeseries.csv`` already in it, ``summary.json`` not yet) to add the run's
+    figures; it returns notes (such as plots skipped) that are passed on.  The results
+    writer draws nothing itself.
 
     The files go into a hidden sibling ``.NAME.partial-XXXX`` that is renamed to ``out``
     once complete.  The rename happens under a lock on the parent directory, so several
@@ -124,7 +129,7 @@ def write_run(out: Path, summary: dict, result, config_toml: str, *, index: int 
     during the rename and the clean-up, so an interrupt leaves the earlier result or
     the new one, nothing in between and no hidden directory.
     """
-    from .. import __version__
+    from .._version import __version__
     from ..errors import ResultError
 
     if str(out) == "" or Path(out).name in ("", ".", ".."):
@@ -145,14 +150,8 @@ def write_run(out: Path, summary: dict, result, config_toml: str, *, index: int 
                     "wheels": list(result.wheel_names), "references": REFERENCES}
         (tmp / "config.toml").write_text(config_toml, encoding="utf-8")
         (tmp / "timeseries.csv").write_text(timeseries_csv(result, index), encoding="utf-8")
-        if plots:
-            try:
-                from .plots import plot_dashboard, plot_profile
-
-                plot_dashboard(result, index, tmp / "dashboard.png")
-                plot_profile(result, index, tmp / "profile.png", terrain=result.terrain)
-            except ImportError:
-                notes.append('plots skipped: matplotlib is not installed (pip install "terramech[plot]")')
+        if figures is not None:
+            notes += figures(tmp)
         # summary.json last: its presence marks a complete directory
         (tmp / "summary.json").write_text(json.dumps(document, indent=2, allow_nan=False) + "\n",
                                           encoding="utf-8")

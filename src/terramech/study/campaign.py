@@ -79,7 +79,7 @@ def run_study(kind: str, scenario_label: str, base_toml: str, keys, values, over
                 "termination_counts": _counts(columns["termination"])}
     document.update(analyse(columns))
     document["execution"] = {k: (round(v, 3) if isinstance(v, float) else v) for k, v in info.items()}
-    from .. import __version__
+    from .._version import __version__
 
     document["terramech_version"] = __version__
     notes = []

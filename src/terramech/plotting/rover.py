@@ -30,9 +30,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..plotting import _matplotlib, save_figure
-from .terrain import SoilZone, Terrain
-from .torques import REGIMES
+from ..sim.terrain import SoilZone, Terrain
+from ..sim.torques import REGIMES
+from .canvas import _matplotlib, save_figure
 
 __all__ = ["RunData", "plot_dashboard", "plot_profile", "draw_dashboard", "draw_profile", "dashboard_figure",
            "profile_figure", "plot_saved", "START_TRANSIENT", "NICE_EXAGGERATIONS"]
@@ -97,7 +97,7 @@ class RunData:
     def from_saved(cls, saved) -> RunData:
         """A saved results directory as loaded by :func:`~terramech.load_result` (or its path)."""
         if not hasattr(saved, "timeseries"):
-            from .results import load_result
+            from ..sim.results import load_result
 
             saved = load_result(saved)
         ts = saved.timeseries
@@ -341,7 +341,7 @@ def dashboard_figure(data: RunData):
         drawn.append(series)
     if data.stall_torque is not None:
         omega = data.wheel["angular_speed"]
-        from .control import available_torque
+        from ..sim.control import available_torque
 
         power = data.rated_power if data.rated_power is not None else np.inf
         limit = available_torque(data.stall_torque, omega, data.max_wheel_speed, rated_power=power)

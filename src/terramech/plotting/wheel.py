@@ -1,64 +1,12 @@
-"""Plots of terramech results (matplotlib, an optional dependency: ``pip install "terramech[plot]"``).
-
-matplotlib is imported inside the functions that draw, so importing terramech never
-needs it.  Figures are drawn with the object-oriented API on the Agg canvas, without
-pyplot: no global backend is switched and no figure is left open.
-"""
+"""Figures of one wheel on its soil: drawbar pull, tractive force and resistance against slip."""
 
 from __future__ import annotations
 
-import os
-import uuid
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["MISSING_MATPLOTLIB", "plot_result", "plot_slip_curves", "save_figure", "slip_curves_figure"]
-
-MISSING_MATPLOTLIB = 'plotting needs matplotlib, which is not installed; pip install "terramech[plot]"'
-
-
-def _matplotlib():
-    """``(Figure, FigureCanvasAgg)``, or an ImportError that says how to install matplotlib."""
-    try:
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-    except ImportError as error:
-        raise ImportError(MISSING_MATPLOTLIB, name=error.name) from error
-    return Figure, FigureCanvasAgg
-
-
-def save_figure(figure, path) -> Path:
-    """Write ``figure`` to ``path`` atomically and return the path.
-
-    The image is written to a hidden temporary file beside ``path`` and moved over
-    it with :func:`os.replace`, so a reader never sees a half-written file.  The
-    format follows the suffix (``.png``, ``.svg``, ``.pdf``, ...).
-
-    Raises
-    ------
-    ValueError
-        The suffix is not a format matplotlib can write.
-    OSError
-        The file cannot be written (missing directory, no permission).
-    """
-    _, FigureCanvasAgg = _matplotlib()
-    path = Path(path)
-    canvas = FigureCanvasAgg(figure)
-    fmt = path.suffix.lstrip(".").lower()
-    supported = canvas.get_supported_filetypes()
-    if fmt not in supported:
-        raise ValueError(f"{str(path)!r}: cannot write a plot as {fmt or 'a file without a suffix'!r}; "
-                         f"use one of {', '.join('.' + s for s in sorted(supported))}")
-    temporary = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
-    try:
-        with open(temporary, "xb") as stream:  # "x": never clobber; mode follows the umask
-            figure.savefig(stream, format=fmt)
-        os.replace(temporary, path)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
-    return path
+from .canvas import _matplotlib, save_figure
 
 
 def plot_slip_curves(resistance, normal_load, path, *, bulldozing=True, braked=False, slip=None,
@@ -114,7 +62,7 @@ def slip_curves_figure(resistance, normal_load, *, bulldozing=True, braked=False
     axes = figure.add_subplot()
     axes.axhline(0.0, color="0.25", linewidth=1.0, zorder=2)
     axes.axvline(0.0, color="0.25", linewidth=1.0, zorder=2)
-    from .wong_reece import WongReeceResistance
+    from ..wong_reece import WongReeceResistance
 
     wong_reece = isinstance(resistance, WongReeceResistance)
     if wong_reece:
@@ -163,35 +111,3 @@ def slip_curves_figure(resistance, normal_load, *, bulldozing=True, braked=False
     axes.grid(True, color="0.9", linewidth=0.6, zorder=0)
     axes.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8)
     return figure
-
-
-def plot_result(result, out_dir=None) -> list[Path]:
-    """Redraw every figure of a run (``dashboard.png``, ``profile.png``) without running it again.
-
-    Parameters
-    ----------
-    result : RunResult, str or os.PathLike, or dict
-        A saved result (``terramech.load_result(DIR)``), its directory, or what
-        :func:`terramech.run_scenario` returned.
-    out_dir : str or os.PathLike, optional
-        Directory to write the figures into (created if needed); by default the
-        result's own directory.
-
-    Returns
-    -------
-    list of pathlib.Path
-        The figures written.
-    """
-    from .sim import plots
-
-    if isinstance(result, dict) and "result" in result:      # what run_scenario returned
-        if result.get("out") is not None:
-            return plots.plot_saved(result["out"], out_dir)
-        if out_dir is None:
-            raise ValueError("plot_result: the run was not written to a directory; give out_dir")
-        data = plots.RunData.from_batch(result["result"], 0, result["config"])
-        out_dir = Path(out_dir)
-        out_dir.mkdir(parents=True, exist_ok=True)
-        return [plots.draw_dashboard(data, out_dir / plots.FIGURES[0]),
-                plots.draw_profile(data, out_dir / plots.FIGURES[1])]
-    return plots.plot_saved(result, out_dir)
