@@ -10,12 +10,14 @@ module and overall and lists the surviving mutants.  Run it from the repository 
 
 Scopes: one module of terramech.sim (``control``, ``dynamics``, ``simulation``,
 ``terrain``, ``torques``, ``vehicle``; ``sim`` for all six), ``results`` (sim/results.py),
-``config`` (config/builder.py: build and batch_model), ``cli-run`` (cli/run.py), ``cli``
-(terramech.cli); ``all`` is sim, results, config and cli.  The numba kernel (sim/kernel.py) is
-never mutated: mutmut replaces every function by a trampoline that picks the mutant
-at call time, and compiled @njit code cannot call such a Python function.  To mutate the
-kernel's logic, another tool has to run it with NUMBA_DISABLE_JIT=1.  sim/plots.py is
-left out too: it draws figures.
+one module of the config package (``config.schema``, ``config.messages``, ``config.checks``,
+``config.reading``, ``config.writing``, ``config.builder``; ``config`` for all six), one
+module of the CLI (``cli.main`` is its ``__init__``, ``cli.run``, ``cli.wheel``, ...; ``cli``
+for all); ``all`` is every scope.  The numba kernel (sim/kernel.py) is never mutated:
+mutmut replaces every function by a trampoline that picks the mutant at call time, and
+compiled @njit code cannot call such a Python function; the kernel is audited by
+hand-planted mutants instead.  sim/batch.py (the kernel's packing) is not reported here
+either, and the figures (terramech/plotting) are not mutated.
 
 mutmut works in ./mutants (a copy of the sources, one trampoline per function); it
 keeps its results there, so a second run only tests mutants it has not seen.
@@ -39,16 +41,21 @@ ROOT = Path(__file__).resolve().parents[2]
 
 # mutmut names a mutant module.function__mutmut_N (methods: module.xǁClassǁmethod__mutmut_N)
 SIM_MODULES = ("control", "dynamics", "simulation", "terrain", "torques", "vehicle")
+CONFIG_MODULES = ("schema", "messages", "checks", "reading", "writing", "builder")
+CLI_MODULES = ("main", "run", "scenarios", "plot", "soils", "wheel", "rig", "gradeability", "sweep", "montecarlo")
 SCOPES = {
     **{module: [f"terramech.sim.{module}.*"] for module in SIM_MODULES},
     "results": ["terramech.sim.results.*"],
-    "config": ["terramech.config.builder.*"],
-    "cli-run": ["terramech.cli.run.*"],
-    "cli": ["terramech.cli.*"],
+    **{f"config.{module}": [f"terramech.config.{module}.*"] for module in CONFIG_MODULES},
+    # the package's own __init__ (main, the parser): its mutants are terramech.cli.x_NAME / terramech.cli.xǁCLASSǁ
+    **{f"cli.{module}": [f"terramech.cli.{module}.*"] if module != "main" else ["terramech.cli.x*"]
+       for module in CLI_MODULES},
 }
-GROUPS = {"sim": list(SIM_MODULES), "all": [*SIM_MODULES, "results", "config", "cli"]}
+GROUPS = {"sim": list(SIM_MODULES), "config": [f"config.{m}" for m in CONFIG_MODULES],
+          "cli": [f"cli.{m}" for m in CLI_MODULES]}
+GROUPS["all"] = [*SIM_MODULES, "results", *GROUPS["config"], *GROUPS["cli"]]
 # modules of terramech.sim that are not mutated (see the module docstring)
-NOT_MUTATED = ("terramech.sim.kernel.", "terramech.sim.plots.")
+NOT_MUTATED = ("terramech.sim.kernel.", "terramech.sim.batch.")
 
 
 def mutmut(*args, check=True, capture=False):
@@ -83,15 +90,15 @@ def report(scopes, elapsed=None):
         survivors += [(name, status) for name, status in found.items()
                       if status not in ("killed", "timeout", "skipped", "not checked")]
     print()
-    print(f"{'scope':<9} {'killed':>7} {'of':>5}  ratio   (survived, no tests, suspicious)")
+    print(f"{'scope':<16} {'killed':>7} {'of':>5}  ratio   (survived, no tests, suspicious)")
     for scope, killed, tested, count in rows:
         ratio = killed / tested if tested else float("nan")
-        print(f"{scope:<9} {killed:>7} {tested:>5}  {100 * ratio:5.1f} %  "
+        print(f"{scope:<16} {killed:>7} {tested:>5}  {100 * ratio:5.1f} %  "
               f"({count['survived']}, {count['no tests']}, {count['suspicious']})")
     killed = totals["killed"] + totals["timeout"]
     tested = sum(totals.values()) - totals["skipped"] - totals["not checked"]
     if tested:
-        print(f"{'all':<9} {killed:>7} {tested:>5}  {100 * killed / tested:5.1f} %")
+        print(f"{'all':<16} {killed:>7} {tested:>5}  {100 * killed / tested:5.1f} %")
     if elapsed is not None:
         print(f"wall time {elapsed / 60:.1f} min")
     if survivors:
