@@ -23,6 +23,9 @@ The package has one module a job, each depending only on those above it:
 
 from __future__ import annotations
 
+# the errors and the unit conversion config.py imported: importable from terramech.config as before
+from ..errors import ConfigError, ParameterError, suggest
+from ..units import to_si
 from .builder import batch_model, build
 from .checks import COM_HEIGHT_LIMIT, MASS_LIMIT, STEP_BUDGET, physical_problems, step_count, validate
 from .reading import apply_overrides, builtin_scenarios, load_scenario, read_toml, scenario_path
