@@ -111,3 +111,27 @@ def test_every_problem_of_a_file_is_reported_together():
     text = message(edit)
     assert text.count("\n") == 1   # two problems, two lines
     assert "[rover.wheel] diameter = '-1 m': must be > 0 m" in text and "[rover.axles.0] wheels = 0" in text
+
+
+def test_a_modulus_without_its_unit_is_refused_even_when_written_as_true():
+    # k_c is a string with its unit or a number; a bare number (true reads as 1) has no unit
+    def edit(data):
+        data["terrain"]["soil"][0] = {"n": 1.0, "k_c": True, "k_phi": "820000 N/m^3", "cohesion": "170 Pa",
+                                      "friction_angle": "35 deg", "unit_weight": "2470 N/m^3",
+                                      "shear_modulus": "0.018 m"}
+    assert message(edit) == 'x.toml: [terrain.soil.0] k_c = True: 1 has no unit; write it with one, e.g. "1 N/m^2"'
+
+
+def test_pairs_are_written_back_with_the_unit_of_each_element():
+    # [distance, speed] pairs and [distance, elevation] pairs: "m" then "m/s", "m" then "m"
+    from terramech.config import resolved_toml
+
+    data = copy.deepcopy(BASE)
+    del data["controller"]["target_speed"], data["terrain"]["segments"]
+    data["controller"]["speed_profile"] = [["0 m", "1 m/s"], ["5 m", "50 cm/s"]]
+    data["terrain"]["profile"] = [["0 m", "0 m"], ["0.05 km", "2 m"]]
+    config = validate(data)
+    written = tomllib.loads(resolved_toml(config))
+    assert written["controller"]["speed_profile"] == [["0.0 m", "1.0 m/s"], ["5.0 m", "0.5 m/s"]]
+    assert written["terrain"]["profile"] == [["0.0 m", "0.0 m"], ["50.0 m", "2.0 m"]]
+    assert validate(written) == config
