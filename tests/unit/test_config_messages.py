@@ -134,4 +134,5 @@ def test_pairs_are_written_back_with_the_unit_of_each_element():
     written = tomllib.loads(resolved_toml(config))
     assert written["controller"]["speed_profile"] == [["0.0 m", "1.0 m/s"], ["5.0 m", "0.5 m/s"]]
     assert written["terrain"]["profile"] == [["0.0 m", "0.0 m"], ["50.0 m", "2.0 m"]]
+    assert written["controller"]["kp"] == "300.0 N m s/m"   # a product of units with spaces, as in the files
     assert validate(written) == config
