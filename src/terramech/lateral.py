@@ -1,8 +1,9 @@
 """Sideways force of both wheel models at a slip angle (beyond the white paper).
 
 ``WheelResistance.evaluate(..., slip_angle=beta)`` and
-``WongReeceResistance.evaluate(..., slip_angle=beta)`` return the records of this
-module: every field of the planar record plus ``lateral_force`` (positive to the
+``WongReeceResistance.evaluate(..., slip_angle=beta)`` return ``LateralWheelForces`` and
+``LateralWongReeceForces``, filled by this module's functions (which return their fields
+by name): every field of the planar record plus ``lateral_force`` (positive to the
 wheel's left; it opposes the lateral travel) and, for Wong–Reece, ``aligning_moment``.
 
 * White paper model (:mod:`terramech.formulas.lateral`): one Mohr–Coulomb limit shared
@@ -24,40 +25,15 @@ wheel's left; it opposes the lateral travel) and, for Wong–Reece, ``aligning_m
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
 
 import numpy as np
 
 from .errors import check_finite, check_range
 from .formulas import lateral as fl
-from .resistance import WheelForces
-from .wong_reece import _SKID_FLOOR, WongReeceForces, lyasko_multiplier
+from .wong_reece.numerics import _SKID_FLOOR
 
-__all__ = ["LateralWheelForces", "LateralWongReeceForces", "check_slip_angle", "paper_lateral",
+__all__ = ["check_slip_angle", "paper_lateral",
            "wong_reece_at_angle", "wong_reece_lateral", "hegedus_coefficients"]
-
-
-@dataclass(slots=True)
-class LateralWheelForces(WheelForces):
-    """:class:`~terramech.resistance.WheelForces` at a slip angle, with the sideways force."""
-
-    slip_angle: object = 0.0
-    """beta = atan2(v_lateral, |v_longitudinal|). [rad]"""
-    lateral_force: object = 0.0
-    """Force across the wheel, positive to its left: shared shear plus sidewall bulldozing. [N]"""
-
-
-@dataclass(slots=True)
-class LateralWongReeceForces(WongReeceForces):
-    """:class:`~terramech.wong_reece.WongReeceForces` at a slip angle, with the sideways force."""
-
-    slip_angle: object = 0.0
-    """beta = atan2(v_lateral, |v_longitudinal|). [rad]"""
-    lateral_force: object = 0.0
-    """Force across the wheel, positive to its left: lateral shear plus sidewall bulldozing. [N]"""
-    aligning_moment: object = 0.0
-    """Moment of the lateral shear stress about the wheel's vertical axis, positive counter-clockwise
-    seen from above (x forward, y left). [N m]"""
 
 
 def check_slip_angle(owner: str, slip_angle):
@@ -75,8 +51,8 @@ def _at_zero(beta, planar, value):
     return np.where(np.asarray(beta) == 0.0, planar, value)
 
 
-def paper_lateral(soil, wheel, forces: WheelForces, slip_angle) -> LateralWheelForces:
-    """The white paper model's record at a slip angle, from its planar record (decisions D24 to D26)."""
+def paper_lateral(soil, wheel, forces, slip_angle) -> dict:
+    """The fields of the white paper model's record at a slip angle, from its planar record (D24 to D26)."""
     tx, ty = fl.shared_tractive_force(forces.ideal_tractive_force, forces.slip, slip_angle, forces.contact_length,
                                       soil.shear_modulus)
     side = fl.sidewall_bulldozing(forces.sinkage, forces.contact_length, forces.rupture_length, soil.cohesion,
@@ -85,20 +61,11 @@ def paper_lateral(soil, wheel, forces: WheelForces, slip_angle) -> LateralWheelF
     values = forces.as_dict()
     values["tractive_force"] = _at_zero(slip_angle, forces.tractive_force, tx)
     values["drawbar_pull"] = _at_zero(slip_angle, forces.drawbar_pull, tx - forces.total_resistance)
-    out = LateralWheelForces(**values, slip_angle=slip_angle, lateral_force=(ty + side) + 0.0)
-    if any(isinstance(v, np.ndarray) for v in (out.lateral_force, out.tractive_force, out.slip_angle)):
-        _broadcast(out)
-    return out
-
-
-def _broadcast(record) -> None:
-    """Give every field of a record the one broadcast shape of all of them (copies, writable)."""
-    names = [fld.name for fld in fields(record)]
-    shape = np.broadcast_shapes(*(np.shape(getattr(record, name)) for name in names))
-    for name in names:
-        value = getattr(record, name)
-        if np.shape(value) != shape or not isinstance(value, np.ndarray):
-            setattr(record, name, np.array(np.broadcast_to(value, shape)))
+    values.update(slip_angle=slip_angle, lateral_force=(ty + side) + 0.0)
+    if any(isinstance(values[k], np.ndarray) for k in ("lateral_force", "tractive_force", "slip_angle")):
+        shape = np.broadcast_shapes(*(np.shape(v) for v in values.values()))
+        values = {k: np.array(np.broadcast_to(v, shape)) for k, v in values.items()}
+    return values
 
 
 def hegedus_coefficients(friction_angle):
@@ -109,8 +76,8 @@ def hegedus_coefficients(friction_angle):
     return cot + np.tan(x_c + friction_angle), cot + cot * cot * tan_phi
 
 
-def wong_reece_at_angle(model, normal_load, slip, slip_angle) -> LateralWongReeceForces:
-    """The Wong–Reece record at a slip angle (inputs checked by the caller).
+def wong_reece_at_angle(model, normal_load, slip, slip_angle) -> dict:
+    """The fields of the Wong–Reece record at a slip angle (inputs checked by the caller).
 
     The planar solve runs at the slip along the heading,
     :func:`terramech.formulas.lateral.longitudinal_slip` (Ishigami's slip is defined
@@ -121,7 +88,7 @@ def wong_reece_at_angle(model, normal_load, slip, slip_angle) -> LateralWongReec
     return wong_reece_lateral(model, forces, slip, slip_angle)
 
 
-def wong_reece_lateral(model, forces: WongReeceForces, slip, slip_angle) -> LateralWongReeceForces:
+def wong_reece_lateral(model, forces, slip, slip_angle) -> dict:
     """Lateral shear and sidewall over the solved contact of ``forces`` (decision D27).
 
     The contact (theta_1, theta_m, theta_2, n) is the planar solve's; the lateral
@@ -144,7 +111,8 @@ def wong_reece_lateral(model, forces: WongReeceForces, slip, slip_angle) -> Late
     t2 = np.broadcast_to(np.asarray(forces.rear_angle, dtype=float), shape).ravel()
     n = np.broadcast_to(np.asarray(forces.sinkage_exponent, dtype=float), shape).ravel()
     s_long = np.broadcast_to(np.asarray(forces.slip, dtype=float), shape).ravel()
-    m = lyasko_multiplier(s_long) if model.lyasko else np.ones_like(s)
+    m = model._parameters(s_long)[2]                  # Lyasko's multiplier at the solve's slip, or None (off)
+    m = np.ones_like(s) if m is None else np.broadcast_to(m, s.shape)
     rho = np.where(s >= 0.0, 1.0 - s, 1.0 / np.maximum(1.0 + s, _SKID_FLOOR))
     u, du = model._u, model._du
     # panels: front theta = t1 - (t1 - tm) u, rear theta = t2 + (tm - t2) u (stress of the front law at the
@@ -177,5 +145,5 @@ def wong_reece_lateral(model, forces: WongReeceForces, slip, slip_angle) -> Late
         extra = dict(slip_angle=beta.reshape(shape), lateral_force=lateral.reshape(shape) + 0.0,
                      aligning_moment=moment.reshape(shape) + 0.0)
         values = {name: np.array(np.broadcast_to(v, shape)) for name, v in values.items()}
-    return LateralWongReeceForces(**values, **extra)
+    return {**values, **extra}
 

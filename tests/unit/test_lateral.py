@@ -11,7 +11,9 @@ import terramech as tm
 from terramech.errors import ParameterError
 from terramech.formulas import bulldozing_resistance, ideal_tractive_force
 from terramech.formulas.lateral import longitudinal_slip, shared_tractive_force, sidewall_bulldozing, slip_vector
-from terramech.lateral import LateralWheelForces, LateralWongReeceForces, hegedus_coefficients
+from terramech.lateral import hegedus_coefficients
+from terramech.resistance import LateralWheelForces
+from terramech.wong_reece import LateralWongReeceForces
 
 LUNAR = tm.SoilParameter.from_preset("lunar-white-paper")
 LRV = tm.WheelParameter(diameter=0.818, width=0.23, rolling_coefficient=0.01, grouser_count=0)
