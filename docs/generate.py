@@ -964,7 +964,7 @@ def figures(ws, images=IMAGES) -> list[Path]:
     import matplotlib
 
     matplotlib.use("Agg")
-    from terramech.sim import plots
+    from terramech.plotting import rover as plots
 
     images.mkdir(parents=True, exist_ok=True)
     written = []
@@ -997,7 +997,8 @@ FIGURES = ("run-dashboard.png", "run-profile.png", "slope-climb-dashboard.png", 
            "study-sweep-energy_per_distance.png", "study-sweep-mean_slip.png", "study-sweep-heatmap.png",
            "study-montecarlo-histograms.png", "study-montecarlo-sensitivity.png",    # docs/generators_study.py
            "wong-reece-lrv.png",                                                    # docs/generators_wong_reece.py
-           "validation-dp-slip.png")                                    # examples/validation_report.py
+           "validation-dp-slip.png",                                    # examples/validation_report.py
+           "lateral-validation.png")                                    # examples/lateral_validation.py
 
 
 # --------------------------------------------------------------------------- pages
