@@ -11,7 +11,10 @@ import numpy as np
 
 from .errors import MapError
 
-__all__ = ["check_projected", "scale_factor", "to_lonlat", "require", "POLAR_STEREOGRAPHIC"]
+__all__ = ["check_projected", "scale_factor", "to_lonlat", "require", "POLAR_STEREOGRAPHIC", "LOCAL"]
+
+LOCAL = "LOCAL"
+"""The coordinate system of a map in a local frame: metres east and north of an arbitrary origin, no projection."""
 
 POLAR_STEREOGRAPHIC = {"IAU_2015:30135": (-1.0, 1737400.0), "IAU_2015:30130": (1.0, 1737400.0)}
 """The Moon's IAU 2015 polar stereographic systems (south, north; sphere of 1737.4 km, scale 1 at the pole).

@@ -25,12 +25,10 @@ import math
 
 import numpy as np
 
+from .crs import LOCAL
 from .errors import MapError
 
 __all__ = ["SiteMap", "LOCAL"]
-
-LOCAL = "LOCAL"
-"""The coordinate system of a map in a local frame: metres east and north of an arbitrary origin, no projection."""
 
 
 def _pair(value, name: str, where: str) -> tuple[float, float]:
@@ -156,7 +154,11 @@ class SiteMap:
         """A site from its TOML file (see :mod:`terramech.maps.site_file`)."""
         from .site_file import read_site
 
-        return read_site(path)
+        parts = read_site(path)
+        synthetic = parts.pop("synthetic")
+        site = cls(**parts)
+        site.synthetic = synthetic
+        return site
 
     # ------------------------------------------------------------------ geometry
 

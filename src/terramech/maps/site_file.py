@@ -40,8 +40,8 @@ import numpy as np
 
 from ..units import to_si
 from .classes import PARAMETERS, parse_class
+from .crs import LOCAL
 from .errors import MapError
-from .grid import LOCAL, SiteMap
 
 __all__ = ["read_site", "read_toml"]
 
@@ -59,8 +59,8 @@ def read_toml(path: Path) -> dict:
         raise MapError(f"cannot read the site file: {error}", path=path) from None
 
 
-def read_site(path) -> SiteMap:
-    """A :class:`SiteMap` from a site TOML file."""
+def read_site(path) -> dict:
+    """The keyword arguments of :class:`~terramech.maps.SiteMap` (and ``synthetic``) from a site TOML file."""
     path = Path(path)
     data = read_toml(path)
     unknown = sorted(set(data) - _SITE_KEYS)
@@ -132,16 +132,10 @@ def read_site(path) -> SiteMap:
             factor = _unit_scale(spec.get("units", unit), si_unit, path, f"layers.{name}",
                                  f"{name} has no unit: add units = \"{si_unit or '1'}\"") if si_unit else 1.0
             params[name] = array.astype(float) * factor
-    try:
-        site_map = SiteMap(elevation, first["spacing"], first["origin"], crs_text, soil_class, classes, params,
-                           name=str(site.get("name", path.stem)), description=str(site.get("description", "")),
-                           source=str(path))
-        site_map.synthetic = bool(site.get("synthetic", False))
-        return site_map
-    except MapError as error:
-        if error.path is None or error.path == str(path):
-            raise
-        raise MapError(str(error), path=path) from None
+    return {"elevation": elevation, "spacing": first["spacing"], "origin": first["origin"], "crs": crs_text,
+            "soil_class": soil_class, "classes": classes, "layers": params, "name": str(site.get("name", path.stem)),
+            "description": str(site.get("description", "")), "source": str(path),
+            "synthetic": bool(site.get("synthetic", False))}
 
 
 def array_shape(a):
