@@ -998,7 +998,8 @@ FIGURES = ("run-dashboard.png", "run-profile.png", "slope-climb-dashboard.png", 
            "study-montecarlo-histograms.png", "study-montecarlo-sensitivity.png",    # docs/generators_study.py
            "wong-reece-lrv.png",                                                    # docs/generators_wong_reece.py
            "validation-dp-slip.png",                                    # examples/validation_report.py
-           "lateral-validation.png")                                    # examples/lateral_validation.py
+           "lateral-validation.png",                                    # examples/lateral_validation.py
+           "fields-variogram.png", "route-risk-map.png", "route-along-track.png")   # docs/generators_maps.py
 
 
 # --------------------------------------------------------------------------- pages

@@ -123,14 +123,13 @@ def field_statistics() -> str:
 
 def draw_variogram() -> list:
     """docs/img/fields-variogram.png: semivariograms of realisations against the models, both correlation models."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     from terramech.fields import gaussian_field
+    from terramech.plotting.canvas import save_figure
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
+    fig = Figure(figsize=(6.4, 4.2), layout="constrained", dpi=100)
+    ax = fig.subplots()
     lags = np.arange(1, 25)
     h = lags * FIELD_DX
     for covariance, colour in (("exponential", "tab:blue"), ("gaussian", "tab:orange")):
@@ -145,8 +144,7 @@ def draw_variogram() -> list:
     ax.set_ylabel("semivariogram gamma(h) [variance]")
     ax.legend(fontsize=8)
     path = DOCS / "img" / "fields-variogram.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save_figure(fig, path)
     return [path]
 
 

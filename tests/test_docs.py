@@ -157,8 +157,8 @@ def test_json_output_blocks_are_valid_json():
             json.loads(fenced)
             found += 1
     # terramech run ... --json, terramech scenarios --json, terramech wheel --json (each model), one curve of
-    # terramech rig --json, a Monte Carlo summary.json
-    assert found == 6
+    # terramech rig --json, a Monte Carlo summary.json, a route study's summary.json
+    assert found == 7
 
 
 def test_the_pages_toml_examples_are_valid_scenarios(tmp_path):

@@ -1,4 +1,7 @@
-"""A route study's figures: ``risk-map.png`` (the site, its soil, each route by P(stuck)) and ``along-track.png``."""
+"""A route study's figures: ``risk-map.png`` (the site, its soil, each route by P(stuck)) and ``along-track.png``.
+
+matplotlib through its Agg canvas (no pyplot: no global state), written atomically.
+"""
 
 from __future__ import annotations
 
@@ -10,13 +13,18 @@ MAX_PIXELS = 900
 """The relief is drawn from at most this many pixels a side (every n-th pixel of a larger map)."""
 
 
-def _pyplot():
-    import matplotlib
+def _figure(**kwargs):
+    from ..plotting.canvas import _matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    figure, _ = _matplotlib()
+    return figure(layout="constrained", **kwargs)
 
-    return plt
+
+def _save(figure, path, dpi):
+    from ..plotting.canvas import save_figure
+
+    figure.set_dpi(dpi)
+    save_figure(figure, path)
 
 
 def _segment_values(segments, name, column):
@@ -25,9 +33,9 @@ def _segment_values(segments, name, column):
 
 def risk_map(path, profiles, segments, runs, summary) -> str:
     """Shaded relief, soil classes, the routes coloured by P(stuck) per segment and where runs got stuck."""
-    plt = _pyplot()
+    from matplotlib import colormaps
     from matplotlib.collections import LineCollection
-    from matplotlib.colors import BoundaryNorm, LightSource, ListedColormap
+    from matplotlib.colors import BoundaryNorm, LightSource, ListedColormap, Normalize
 
     site = profiles[0].site
     step = max(1, int(np.ceil(max(site.shape) / MAX_PIXELS)))
@@ -35,20 +43,21 @@ def risk_map(path, profiles, segments, runs, summary) -> str:
     (dx, dy), (ox, oy) = site.spacing, site.origin
     rows, cols = site.shape
     extent = (ox - dx / 2, ox + (cols - 0.5) * dx, oy - (rows - 0.5) * dy, oy + dy / 2)
-    fig, ax = plt.subplots(figsize=(8.0, 8.0), layout="constrained")
+    fig = _figure(figsize=(8.0, 8.0))
+    ax = fig.subplots()
     shade = LightSource(azdeg=315, altdeg=35).hillshade(np.nan_to_num(z, nan=float(np.nanmean(z))),
                                                         vert_exag=2.0, dx=dx * step, dy=dy * step)
     ax.imshow(shade, cmap="gray", extent=extent, origin="upper", interpolation="nearest")
     if site.soil_class is not None:
         ids = sorted(site.classes)
-        colours = plt.get_cmap("Set2")(np.arange(len(ids)) % 8)
+        colours = colormaps["Set2"](np.arange(len(ids)) % 8)
         cmap = ListedColormap(colours)
         norm = BoundaryNorm(np.append(np.array(ids) - 0.5, ids[-1] + 0.5), cmap.N)
         classes = np.ma.masked_equal(site.soil_class[::step, ::step], 0)
         ax.imshow(classes, cmap=cmap, norm=norm, alpha=0.28, extent=extent, origin="upper", interpolation="nearest")
         for i, c in zip(ids, colours):
             ax.plot([], [], "s", color=c, alpha=0.5, label=f"class {i}: {site.classes[i].name}")
-    risk = plt.get_cmap("plasma").with_extremes(bad="0.75")    # grey: a segment no run reached
+    risk = colormaps["plasma"].with_extremes(bad="0.75")    # grey: a segment no run reached
     line = None
     for profile in profiles:
         name = profile.route.name
@@ -58,7 +67,7 @@ def risk_map(path, profiles, segments, runs, summary) -> str:
         pts = np.column_stack([profile.x, profile.y])
         seg = np.stack([pts[:-1], pts[1:]], axis=1)
         ax.add_collection(LineCollection(seg, colors="white", linewidths=6.0))   # an outline for contrast
-        line = LineCollection(seg, cmap=risk, norm=plt.Normalize(0.0, 1.0), linewidths=4.0)
+        line = LineCollection(seg, cmap=risk, norm=Normalize(0.0, 1.0), linewidths=4.0)
         line.set_array(np.ma.masked_invalid(p[k[:-1]]))
         ax.add_collection(line)
         at = profile.x.size * 2 // 5       # the name 40 % along: the routes of one study often share a start
@@ -79,16 +88,15 @@ def risk_map(path, profiles, segments, runs, summary) -> str:
     ax.set_title(f"{site.name or 'site'}{synthetic}: {summary['samples']} samples, seed {summary['seed']} ({crs})",
                  fontsize=10)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=2, fontsize=7, framealpha=0.8)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, path, 110)
     return path.name
 
 
 def along_track(path, profiles, segments) -> str:
     """Per route: elevation; slope and cross slope; soil class; P(stuck) per segment with its interval."""
-    plt = _pyplot()
     n = len(profiles)
-    fig, axes = plt.subplots(4, n, figsize=(5.5 * n, 9.0), sharex="col", squeeze=False, layout="constrained")
+    fig = _figure(figsize=(5.5 * n, 9.0))
+    axes = fig.subplots(4, n, sharex="col", squeeze=False)
     for j, profile in enumerate(profiles):
         name = profile.route.name
         d = profile.distance
@@ -115,6 +123,5 @@ def along_track(path, profiles, segments) -> str:
         a[3].set_ylim(0.0, 1.0)
         a[3].set_ylabel("P(stuck) in segment\n(95 % interval)")
         a[3].set_xlabel("distance along the route [m]")
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    _save(fig, path, 100)
     return path.name
