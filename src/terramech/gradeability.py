@@ -49,9 +49,23 @@ when the largest pull is at s* < 1 (more torque would give more pull).  With an
 unlimited motor s* = 1; with unlimited traction a wheel does not slip and gives
 T_stall / r less the model's resistance at s = 0 and its rolling friction.
 
-``limited_by`` says which limit binds at the maximum slope: ``"motor"`` when the
+**Tipping.**  However strong its grip, a rover on a slope theta pitches over backwards
+about its rearmost axle once the moment of its weight's downhill component about that
+axle beats the moment of the component normal to the slope: tan(theta_tip) = x_r / h,
+with x_r the distance of the centre of mass ahead of the rearmost axle and h
+``com_height`` (the front axle's load is then 0 in :func:`terramech.sim.normal_loads`).
+``tip_over_slope`` is that static slope; the maximum slope is never above it.
+
+``limited_by`` says which limit binds at the maximum slope: ``"tip-over"`` when the
+static tip-over slope is below the traction and motor answer, else ``"motor"`` when the
 wheels held back by their motor's stall torque (T_stall / r < H(1)) give the larger
-share of the available thrust, ``"traction"`` otherwise.  ``traction_limit_slope`` and
+share of the available thrust, ``"traction"`` otherwise.
+
+Where the model stops meaning anything: at a load so small (a rover of grams, a gravity
+of 1e-5 m/s^2) that a wheel's motion resistance exceeds its own normal load, the white
+paper's resistance terms (eqs. 15-17: bulldozing keeps a term in c z that falls more
+slowly with the load than the traction) are outside any soil they were fitted to; the
+result then says so in ``notes`` rather than reporting a slope as an answer.  ``traction_limit_slope`` and
 ``motor_limit_slope`` are the maximum slopes with only one of the two limits (an
 unlimited motor, or unlimited soil traction), for comparison.
 """
@@ -82,7 +96,7 @@ class GradeabilityResult:
     max_slope: float
     """Steepest constant slope climbed at a steady speed > 0. [rad]"""
     limited_by: str
-    """``"traction"`` or ``"motor"``: the limit that binds at ``max_slope``."""
+    """``"traction"``, ``"motor"`` or ``"tip-over"``: the limit that binds at ``max_slope``."""
     traction_limit_slope: float | None
     """The maximum slope with an unlimited motor (only the soil's traction limits); None if it
     climbs every slope to 89 deg. [rad]"""
@@ -100,6 +114,13 @@ class GradeabilityResult:
     ``slip`` (where the wheel runs) and ``stall_slip`` (s*)."""
     model: dict = field(default_factory=lambda: {"wheel": "white-paper", "bulldozing": True})
     """The wheel-soil model and its options (:meth:`terramech.models.WheelModel.options`)."""
+    tip_over_slope: float | None = None
+    """The static slope where the rover pitches over backwards about its rearmost axle,
+    atan(x_r / com_height). [rad]"""
+    traction_motor_slope: float | None = None
+    """The maximum slope by traction and motor alone, before tipping is taken into account. [rad]"""
+    notes: list = field(default_factory=list)
+    """Where the answer means less than it seems (a wheel whose resistance exceeds its load)."""
     _balance: object = field(default=None, repr=False)
 
     @property
@@ -117,6 +138,9 @@ class GradeabilityResult:
             "motor_limit_slope_deg": _degrees(self.motor_limit_slope),
             "scenario": self.scenario, "soil_zone": self.soil_zone, "soil": self.soil, "mass": self.mass,
             "gravity": self.gravity, "wheels": [dict(w) for w in self.wheels], "model": dict(self.model),
+            "tip_over_slope": self.tip_over_slope, "tip_over_slope_deg": _degrees(self.tip_over_slope),
+            "traction_motor_slope": self.traction_motor_slope,
+            "traction_motor_slope_deg": _degrees(self.traction_motor_slope), "notes": list(self.notes),
         }
 
     def __getitem__(self, key):
@@ -307,6 +331,43 @@ def gradeability(scenario: str = DEFAULT_SCENARIO, overrides=(), *, soil_zone: i
                   motor_limit_slope=balance.max_slope("motor_only"), scenario=config.scenario.name,
                   soil_zone=int(soil_zone), soil=soil.name or f"terrain.soil.{soil_zone}", mass=float(model.mass[0]),
                   gravity=float(model.gravity[0]), _balance=balance, model=wheel_model.options())
+    result = _result(balance, theta, wheel_model, model, common)
+    tip = tip_over_slope(model.axle_offset[0], float(model.com_height[0]))
+    if tip < theta:   # it tips over before traction or motor stop it: the balance there
+        result = _result(balance, tip, wheel_model, model, common)
+        result.limited_by = "tip-over"
+    result.tip_over_slope, result.traction_motor_slope = tip, theta
+    result.notes += _limits(result)
+    return result
+
+
+def tip_over_slope(axle_offset, com_height: float) -> float:
+    """The static slope where a rover pitches over backwards about its rearmost axle. [rad]
+
+    tan(theta_tip) = x_r / h: x_r the distance of the centre of mass ahead of the rearmost axle
+    (``-min(axle_offset)``), h the height of the centre of mass.
+    """
+    behind = -float(np.min(axle_offset))
+    return math.atan2(max(behind, 0.0), float(com_height))
+
+
+def _limits(result: GradeabilityResult) -> list[str]:
+    """Where the answer means little: a wheel whose resistance exceeds its load, or no slope at all."""
+    heavy = [w for w in result.wheels if w["normal_load"] > 0.0 and w["motion_resistance"] > w["normal_load"]]
+    if heavy:
+        w = heavy[0]
+        return [f"the motion resistance of {w['name']} ({w['motion_resistance']:.3g} N) exceeds its normal load "
+                f"({w['normal_load']:.3g} N): at a load this small (mass {result.mass:.3g} kg, gravity "
+                f"{result.gravity:.3g} m/s^2) the model's resistance terms are outside the soils they describe, "
+                "and the slope means little"]
+    if result.max_slope <= -_STEEPEST + 1e-12:
+        return ["the rover moves on no slope the search reaches (down to -89 deg): its wheels' resistance beats "
+                "their thrust even with gravity's help"]
+    return []
+
+
+def _result(balance, theta, wheel_model, model, common) -> GradeabilityResult:
+    """The balance of every wheel at the slope ``theta`` and the limit that binds there (traction or motor)."""
     if wheel_model.is_wong_reece:
         return _wong_reece_result(balance, theta, common)
     loads, resistance, most = balance.wheel_forces(np.array([theta]))

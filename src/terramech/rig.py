@@ -111,9 +111,13 @@ class RigResult:
     units: dict = field(default_factory=lambda: dict(UNITS))
     model: WheelModel = field(default_factory=WheelModel)
     """The wheel-soil model of the curves (and its options)."""
+    embedded: np.ndarray | None = None
+    """(loads, slips): the wheel sank to its axle there (z >= D/2, or theta_1 = 90 deg with Wong-Reece);
+    the curves at such points are the clamped geometry's, not a wheel rolling on the soil. [-]"""
 
     def curves(self) -> list[dict]:
-        """One JSON-ready dict per load: ``normal_load``, the arrays as lists, the two marked slips.
+        """One JSON-ready dict per load: ``normal_load``, the arrays as lists, the two marked slips,
+        ``embedded`` (the wheel sank to its axle at some slip).
 
         A marked slip that does not exist is None.
         """
@@ -125,6 +129,8 @@ class RigResult:
             for name in ("self_propelled_slip", "peak_efficiency_slip"):
                 value = float(getattr(self, name)[i])
                 curve[name] = None if math.isnan(value) else value
+            if self.embedded is not None:   # sunk to the axle at some slip: the curves are the clamped geometry's
+                curve["embedded"] = bool(np.any(self.embedded[i]))
             out.append(curve)
         return out
 
@@ -246,7 +252,7 @@ def rig(wheel, soil, normal_load, slip=None, *, points=DEFAULT_POINTS, bulldozin
         motion_resistance=forces.total_resistance, driving_torque=torque, sinkage=forces.sinkage,
         tractive_efficiency=efficiency, self_propelled_slip=self_propelled, peak_efficiency_slip=peak_slip,
         peak_efficiency=peak, bulldozing=bool(bulldozing), braked=bool(braked),
-        model=model.replace(bulldozing=bool(bulldozing)))
+        model=model.replace(bulldozing=bool(bulldozing)), embedded=np.broadcast_to(forces.embedded, pull.shape).copy())
 
 
 def _rig_wong_reece(wheel, soil, loads, slips, model) -> RigResult:
@@ -272,7 +278,8 @@ def _rig_wong_reece(wheel, soil, loads, slips, model) -> RigResult:
         drawbar_pull_coefficient=pull_grid / loads[:, None], tractive_force=forces.tractive_force,
         motion_resistance=forces.total_resistance, driving_torque=forces.driving_torque, sinkage=forces.sinkage,
         tractive_efficiency=efficiency, self_propelled_slip=self_propelled, peak_efficiency_slip=peak_slip,
-        peak_efficiency=peak, bulldozing=False, braked=False, model=model)
+        peak_efficiency=peak, bulldozing=False, braked=False, model=model,
+        embedded=np.broadcast_to(forces.embedded, pull_grid.shape).copy())
 
 
 def _wr_efficiency(pull, torque, slip, radius):

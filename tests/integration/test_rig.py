@@ -131,7 +131,7 @@ def rig_json(capsys, *argv):
 
 CURVE_KEYS = ["normal_load", "slip", "drawbar_pull", "drawbar_pull_coefficient", "tractive_force",
               "motion_resistance", "driving_torque", "sinkage", "tractive_efficiency", "self_propelled_slip",
-              "peak_efficiency_slip"]
+              "peak_efficiency_slip", "embedded"]
 
 # The rig evaluates the formulas on numpy arrays, `terramech wheel` on Python floats through `math`.
 # numpy's vectorised exp/log/pow may differ from libm in the last bit; through the formulas that is a

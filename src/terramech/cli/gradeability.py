@@ -132,10 +132,13 @@ def format_report(result) -> str:
         ("limited by", result.limited_by),
         ("soil limit only", _limit(result.traction_limit_slope, "an unlimited motor")),
         ("motor limit only", _limit(result.motor_limit_slope, "unlimited traction")),
+        ("tips over at", _limit(result.tip_over_slope, "static, pitching about the rear axle")),
     ]
     width = max(len(k) for k, _ in rows)
     lines = [f"{k:<{width}}  {v}" for k, v in rows]
-    if result.max_slope < 0.0:
+    for note in result.notes:
+        lines.append(f"note: {note}")
+    if result.max_slope < 0.0 and not result.notes:
         lines.append("note: the rover cannot drive on level ground here; it moves only down slopes steeper "
                      f"than {-result.max_slope_deg:.3f} deg")
     lines.append("")

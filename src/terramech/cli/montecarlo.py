@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from ..run import DEFAULT_SCENARIO
-from .sweep import add_campaign_options, count_option, default_out, progress_bar, replay, run_guarded
+from .sweep import _scheduler, add_campaign_options, count_option, default_out, progress_bar, replay, run_guarded
 
 __all__ = ["register"]
 
@@ -89,13 +89,24 @@ def format_report(table) -> str:
             ("p(stuck)", f"{_fmt(s['p_stuck'])}  (95 % {s['p_stuck_method']} interval {_fmt(lo)} to {_fmt(hi)})"),
             ("energy per distance", f"p5 {_fmt(e['5'])}, p50 {_fmt(e['50'])}, p95 {_fmt(e['95'])} J/m"),
             ("mean slip", f"p5 {_fmt(m['5'])}, p50 {_fmt(m['50'])}, p95 {_fmt(m['95'])}")]
+    detail = s.get("sensitivity_detail") or {}
     for key, value in s["sensitivity"].items():
-        rows.append((f"sensitivity {key}", f"{_fmt(value, 3)}"))
+        d = detail.get(key)
+        if s["design"] == "sobol" and d:   # every index with its 95 % half-width
+            text = f"ST {_fmt(d['ST'], 3)} +- {_fmt(d['ST_conf'], 2)}, S1 {_fmt(d['S1'], 3)} +- {_fmt(d['S1_conf'], 2)}"
+        elif d and d.get("p_value") is not None:
+            text = f"{_fmt(value, 3)} (p = {_fmt(d['p_value'], 2)})"
+        else:
+            text = _fmt(value, 3)
+        rows.append((f"sensitivity {key}", text))
+    for key, value in (s.get("p_stuck_sensitivity") or {}).items():
+        rows.append((f"p(stuck) sensitivity {key}", _fmt(value, 3)))
     rows.append(("most influential", f"{s['most_influential']} ({s['sensitivity_method']} of "
                                      f"{s['sensitivity_metric']})"))
     ex = s["execution"]
     workers = f"{ex['workers']} worker{'s' if ex['workers'] != 1 else ''}"
-    rows.append(("time", f"{ex['elapsed']:.3g} s ({ex['executor']}, {workers}, {ex['chunks']} chunks)"))
+    rows.append(("time", f"{ex['elapsed']:.3g} s ({ex['executor']}, {workers}, {ex['chunks']} chunks"
+                         f"{_scheduler(ex)})"))
     if table.out:
         rows.append(("results", str(table.out)))
     width = max(len(k) for k, _ in rows)

@@ -212,6 +212,11 @@ def format_report(result, args) -> str:
         else:
             lines.append(f"load W = {_number(load)} N: sinkage z = {_number(result.sinkage[i, 0], 4)} m, "
                          f"motion resistance R = {_number(result.motion_resistance[i, 0], 5)} N")
+        if result.embedded is not None and result.embedded[i].any():
+            at = result.slip[result.embedded[i]]
+            where = "at every slip" if at.size == result.slip.size else f"at slips {at.min():.3g} to {at.max():.3g}"
+            lines.append(f"  EMBEDDED {where}: the wheel is sunk to its axle (z >= D/2 = {_number(wheel.radius)} m); "
+                         "the forces there are the clamped geometry's, not a rolling wheel's")
         lines.append("  self-propelled (DP = 0): " + (f"s = {sp:.5f}" if math.isfinite(sp) else
                                                      "never (DP < 0 up to s = 1: the wheel cannot propel itself)"))
         lines.append("  peak tractive efficiency: " + (f"{result.peak_efficiency[i]:.4f} at s = {pe:.5f}"

@@ -169,9 +169,16 @@ def format_table(table) -> str:
         lines.append(f"... {table.rows - shown_rows} more rows in runs.csv")
     ex = summary["execution"]
     workers = f"{ex['workers']} worker{'s' if ex['workers'] != 1 else ''}"
-    lines.append(f"{summary['runs']} runs in {ex['elapsed']:.3g} s ({ex['executor']}, {workers})"
+    lines.append(f"{summary['runs']} runs in {ex['elapsed']:.3g} s ({ex['executor']}, {workers}{_scheduler(ex)})"
                  + (f"; results: {table.out}" if table.out else ""))
     return "\n".join(lines)
+
+
+def _scheduler(execution) -> str:
+    """``, scheduler tcp://... from $TERRAMECH_SCHEDULER``: where a Dask study's scheduler came from."""
+    if execution.get("executor") != "dask":
+        return ""
+    return f", scheduler {execution.get('scheduler')} from {execution.get('scheduler_from')}"
 
 
 def _cell(v) -> str:

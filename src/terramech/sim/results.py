@@ -141,10 +141,13 @@ def write_run(out: Path, summary: dict, result, config_toml: str, *, index: int 
         with _signals_held():  # a signal right after mkdtemp is delivered inside the try: tmp is removed
             tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
         tmp.chmod(0o777 & ~umask)  # mkdtemp makes it private; the result is an ordinary directory
+        table = timeseries_csv(result, index)
+        # the row count, so that a timeseries cut at a line end (half its rows) is not taken for the whole
         document = {**summary, "scenario": scenario_name, "terramech_version": __version__,
-                    "wheels": list(result.wheel_names), "references": REFERENCES}
+                    "wheels": list(result.wheel_names), "references": REFERENCES,
+                    "timeseries_rows": max(0, table.count("\n") - 1)}
         (tmp / "config.toml").write_text(config_toml, encoding="utf-8")
-        (tmp / "timeseries.csv").write_text(timeseries_csv(result, index), encoding="utf-8")
+        (tmp / "timeseries.csv").write_text(table, encoding="utf-8")
         if plots:
             try:
                 from .plots import plot_dashboard, plot_profile
@@ -379,6 +382,12 @@ def load_result(path) -> RunResult:
     except tomllib.TOMLDecodeError as error:
         raise ResultError(f"{config_file}: damaged, not valid TOML: {error}", path=config_file) from None
     timeseries, units = _read_timeseries(path / "timeseries.csv")
+    rows = len(timeseries["time"])
+    expected = summary.get("timeseries_rows")   # absent in results written before it was recorded
+    if expected is not None and expected != rows:
+        file = path / "timeseries.csv"
+        raise ResultError(f"{file}: damaged: {rows} rows where summary.json records {expected}; the file is cut "
+                          "short or was edited", path=file)
     return RunResult(path=path, summary=summary, config=config, timeseries=timeseries, units=units)
 
 
@@ -420,6 +429,9 @@ def _read_summary(file: Path) -> dict:
     wrong += [f"{key} (a finite number)" for key in _NUMBER_KEYS if not number(summary[key])]
     wrong += [f"{key} (a finite number or null)" for key in ("energy_per_distance", "stuck_position")
               if summary[key] is not None and not number(summary[key])]
+    rows = summary.get("timeseries_rows")
+    if rows is not None and (not isinstance(rows, int) or isinstance(rows, bool) or rows < 1):
+        wrong.append("timeseries_rows (a whole number >= 1)")
     if not (isinstance(summary["safe_load_exceeded"], int) and not isinstance(summary["safe_load_exceeded"], bool)):
         wrong.append("safe_load_exceeded (a whole number)")
     fractions = summary["regime_fraction"]

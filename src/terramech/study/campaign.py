@@ -31,6 +31,7 @@ def resolve_keys(names, config, option: str = "--vary"):
         if any(k.key == key.key for k in keys):
             raise UsageProblem(f"{option} {key.key}: given twice", option=option)
         keys.append(key)
+        _check_exponent(key, config, option)
     if len(keys) > 1:
         _check_moduli(keys, option)
     return keys
@@ -44,6 +45,20 @@ def _check_moduli(keys, option):
         if leaf in ("k_c", "k_phi") and f"{head}.n" in names:
             raise UsageProblem(f"{option} {k.key}: cannot vary with {head}.n (its unit N/m^(n+1) or N/m^(n+2) "
                                "depends on n); vary one of them", option=option)
+
+
+def _check_exponent(key, config, option):
+    """A zone's n varies only with its own k_c and k_phi: a preset's numbers are in units that move with n."""
+    parts = key.key.split(".")
+    if len(parts) != 4 or parts[0] != "terrain" or parts[1] != "soil" or parts[3] != "n":
+        return
+    zone = config.terrain.soil[int(parts[2])]
+    inherited = [k for k in ("k_c", "k_phi") if getattr(zone, k) is None]
+    if inherited:
+        raise UsageProblem(f"{option} {key.key}: the zone's {' and '.join(inherited)} come from the preset "
+                           f"{zone.preset!r} as numbers in N/m^(n+1) and N/m^(n+2) for its n, so with another n "
+                           "each point would be a different soil; vary a zone that sets n, k_c and k_phi itself "
+                           "(their units then follow n, and each point is checked)", option=option)
 
 
 def check_runs(base_toml: str, keys, values, describe, option: str = "--vary"):

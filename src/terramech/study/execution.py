@@ -163,9 +163,11 @@ def execute(base_toml: str, overrides_list, *, workers: int | None = None, sched
         Each run's ``KEY=VALUE`` overrides.
     workers : int, optional
         Local pool size (default: every core, or this process alone for a study of at most
-        :data:`SMALL_STUDY` runs); 1 runs in this process.  Ignored with a scheduler.
+        :data:`SMALL_STUDY` runs); 1 runs in this process.  Ignored with a scheduler given here;
+        given, it wins over ``$TERRAMECH_SCHEDULER``.
     scheduler : str or distributed.Client, optional
-        A Dask scheduler address (``tcp://host:8786``) or client; default ``$TERRAMECH_SCHEDULER``.
+        A Dask scheduler address (``tcp://host:8786``) or client; default ``$TERRAMECH_SCHEDULER``
+        when no ``workers`` are given.  ``info["scheduler_from"]`` says which.
     chunk_size : int, optional
         Runs per chunk (one ``run_batch`` call each); default about four chunks a worker.
     progress : callable, optional
@@ -181,11 +183,12 @@ def execute(base_toml: str, overrides_list, *, workers: int | None = None, sched
     """
     overrides_list = [list(o) for o in overrides_list]
     total = len(overrides_list)
-    scheduler = scheduler if scheduler is not None else (os.environ.get(SCHEDULER_ENV) or None)
+    # the environment's scheduler is a default: workers asked for (--workers 1) run here, not on it
+    scheduler, source = scheduler_of(scheduler, environment=workers is None)
     started = time.perf_counter()
     client, own_client = None, False
     if scheduler is not None:
-        client, own_client = _client(scheduler)
+        client, own_client = _client(scheduler, source)
         workers = max(1, sum(client.nthreads().values()))
         executor = "dask"
         address = client.scheduler.address
@@ -231,7 +234,40 @@ def execute(base_toml: str, overrides_list, *, workers: int | None = None, sched
             "chunks": len(chunks), "restarts": restarts, "elapsed": time.perf_counter() - started}
     if executor == "dask":
         info["scheduler"] = address
+        info["scheduler_from"] = source
     return rows, info
+
+
+def scheduler_of(scheduler, environment: bool = True) -> tuple[object, str | None]:
+    """``(scheduler, where it came from)``: the argument (``"--scheduler"``), ``$TERRAMECH_SCHEDULER`` or none.
+
+    An address is checked here (``tcp://host:port``, ``tls://``, ``inproc://`` or ``host:port``); an empty or
+    malformed one is refused with where it came from, before any client starts (a Dask client given a bad
+    address waits in its teardown for tens of seconds).
+    """
+    from ..errors import TerramechError
+
+    if scheduler is None:
+        text = os.environ.get(SCHEDULER_ENV) if environment else None
+        if text is None or text.strip() == "":
+            return None, None
+        scheduler, source = text, f"${SCHEDULER_ENV}"
+    else:
+        source = "--scheduler"
+    if not isinstance(scheduler, str):
+        if type(scheduler).__name__ == "Client":
+            return scheduler, "client"
+        raise TerramechError(f"scheduler = {scheduler!r} ({type(scheduler).__name__}): expected a Dask scheduler "
+                             "address such as tcp://host:8786 or a distributed.Client")
+    import re
+
+    address = scheduler.strip()
+    unset = f"; unset {SCHEDULER_ENV} to run locally" if source.startswith("$") else ""
+    match = re.fullmatch(r"(?:(tcp|tls|ucx|ws|wss)://)?(\[[0-9a-fA-F:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})", address)
+    if not (match and 0 < int(match.group(3)) < 65536) and not re.fullmatch(r"inproc://\S+", address):
+        raise TerramechError(f"{source} {scheduler!r} is not a Dask scheduler address; expected tcp://HOST:PORT, "
+                             f"e.g. tcp://127.0.0.1:8786{unset}")
+    return address, source
 
 
 def _context():
@@ -295,22 +331,44 @@ def _stop(pool):
     pool.shutdown(wait=True, cancel_futures=True)  # the pool, broken now, releases its queues and locks
 
 
-def _client(scheduler):
+CONNECT_TIMEOUT = 10.0
+"""Seconds a study waits to reach a Dask scheduler before it says it cannot. [s]"""
+
+
+def _client(scheduler, source="--scheduler"):
     """A Dask client for an address (ours to close) or the client given (the caller's)."""
+    from ..errors import TerramechError
+
+    where = f"{scheduler} (from {source}{f'; unset {SCHEDULER_ENV} to run locally' if source[:1] == '$' else ''})"
     try:
         from distributed import Client
     except ImportError:
-        from ..errors import TerramechError
-
-        raise TerramechError('a Dask scheduler needs the dask extra: pip install "terramech[dask]"') from None
+        raise TerramechError(f'a Dask scheduler ({where}) needs the dask extra: pip install "terramech[dask]"') \
+            from None
     if isinstance(scheduler, Client):
         return scheduler, False
+    _probe(scheduler, where)
     try:
-        return Client(str(scheduler), set_as_default=False, timeout="20s"), True
-    except OSError as error:
-        from ..errors import TerramechError
+        return Client(str(scheduler), set_as_default=False, timeout=f"{CONNECT_TIMEOUT:g}s"), True
+    except (OSError, TimeoutError, ValueError) as error:
+        raise TerramechError(f"cannot reach the Dask scheduler at {where}: {error}") from None
 
-        raise TerramechError(f"cannot reach the Dask scheduler at {scheduler}: {error}") from None
+
+def _probe(address: str, where: str) -> None:
+    """Refuse at once a tcp scheduler nothing listens on (a Dask client would retry, then wait in its teardown)."""
+    import socket
+
+    from ..errors import TerramechError
+
+    host_port = address.split("://", 1)[-1]
+    if address.startswith(("inproc://", "ucx://")) or ":" not in host_port:
+        return
+    host, _, port = host_port.rpartition(":")
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=CONNECT_TIMEOUT):
+            pass
+    except OSError as error:
+        raise TerramechError(f"cannot reach the Dask scheduler at {where}: {error.strerror or error}") from None
 
 
 def _run_dask(client, chunks, base_toml, overrides_list, store):

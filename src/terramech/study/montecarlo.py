@@ -125,7 +125,18 @@ def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, se
                      scheduler=scheduler, chunk_size=chunk_size, progress=progress)
 
 
+SOBOL_MIN_SAMPLES = 8
+"""The fewest base points of the sobol design.  The 95 % intervals of the indices are bootstrap intervals
+(SALib resamples the N base points 100 times); N points have only C(2N-1, N) distinct resamples, 35 for
+N = 4 and 6435 for N = 8, so below 8 the interval is no interval (``--samples 1`` gave a total index of 2.0
+with confidence 0.0)."""
+
+
 def _check_sobol(samples: int) -> None:
+    if samples < SOBOL_MIN_SAMPLES:
+        raise UsageProblem(f"--samples {samples}: the sobol design needs at least {SOBOL_MIN_SAMPLES} base points "
+                           "(a power of 2); with fewer the indices and their bootstrap intervals mean nothing, "
+                           f"e.g. --samples {SOBOL_MIN_SAMPLES} or more", option="--samples")
     if samples & (samples - 1):
         below = 1 << (samples.bit_length() - 1)
         raise UsageProblem(f"--samples {samples}: the sobol design needs a power of 2 of base points "
@@ -210,6 +221,16 @@ def analyse_runs(columns, keys, values, *, design, samples, seed, metric) -> dic
             out["sensitivity"] = {k.key: indices["ST"][j] for j, k in enumerate(keys)}
             out["sensitivity_detail"] = {k.key: {name: indices[name][j] for name in indices}
                                          for j, k in enumerate(keys)}
+            out["sensitivity_interval"] = {k.key: [indices["ST"][j] - indices["ST_conf"][j],
+                                                   indices["ST"][j] + indices["ST_conf"][j]]
+                                           for j, k in enumerate(keys)}
+            outside = [f"{name} of {k.key} = {indices[name][j]:.3g} +- {indices[name + '_conf'][j]:.3g}"
+                       for j, k in enumerate(keys) for name in ("S1", "ST")
+                       if indices[name][j] - indices[name + "_conf"][j] > 1.0
+                       or indices[name][j] + indices[name + "_conf"][j] < 0.0]
+            if outside:
+                notes.append("Sobol' indices outside [0, 1] beyond their 95 % interval (" + "; ".join(outside)
+                             + "): the estimates have not converged; raise --samples")
     else:
         out["sensitivity_method"] = "spearman rank correlation"
         detail = {k.key: spearman(values[:, j], y) for j, k in enumerate(keys)}
@@ -221,9 +242,21 @@ def analyse_runs(columns, keys, values, *, design, samples, seed, metric) -> dic
         out["sensitivity_by_metric"] = {
             m: {k.key: spearman(values[:, j], metric_values(columns, m))[0] for j, k in enumerate(keys)}
             for m in SENSITIVITY_METRICS}
+    out["p_stuck_sensitivity"] = _stuck_sensitivity(columns, keys, values, design, seed)
     ranked = [(abs(v), k) for k, v in out["sensitivity"].items() if v is not None and math.isfinite(v)]
     out["most_influential"] = max(ranked)[1] if ranked else None
     if design == "sobol":
         notes.append("runs of a Saltelli design are not independent draws: p_stuck's interval is approximate")
     out["analysis_notes"] = notes
     return out
+
+
+def _stuck_sensitivity(columns, keys, values, design, seed) -> dict:
+    """Each input's sensitivity for getting stuck, over every run (a stuck run has no energy per distance,
+    but it has a 0/1 stuck indicator): Spearman's rho with it, or its Sobol' total index; None where the
+    indicator is the same in every run."""
+    stuck = metric_values(columns, "stuck")
+    if design == "sobol":
+        indices = sobol_indices(values, stuck, seed)
+        return {k.key: None if indices is None else indices["ST"][j] for j, k in enumerate(keys)}
+    return {k.key: spearman(values[:, j], stuck)[0] for j, k in enumerate(keys)}

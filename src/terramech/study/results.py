@@ -195,26 +195,73 @@ def read_runs(path) -> list[dict]:
 
 
 def replay_overrides(folder, row: int) -> tuple[Path, list[str]]:
-    """``(config.toml, overrides)`` that run row ``row`` of a study directory again, exactly."""
+    """``(config.toml, overrides)`` that run the run numbered ``row`` of a study directory again, exactly.
+
+    The row is found by its ``run`` id (the first column of ``runs.csv``), not by its position:
+    a table with a line deleted or reordered replays the run asked for or says it is not there.
+    A damaged study (unreadable JSON, a missing column, a value that is not a number) is refused
+    with the file and what is wrong.
+    """
     from ..config import load_scenario
     from ..errors import TerramechError
-    from .keys import point_overrides, resolve_key
+    from .keys import UsageProblem, point_overrides, resolve_key
 
     folder = Path(folder)
     summary_file, config_file, runs_file = (folder / n for n in ("summary.json", "config.toml", "runs.csv"))
     if not summary_file.is_file() or not config_file.is_file() or not runs_file.is_file():
         raise TerramechError(f"--replay {folder}: not a complete terramech study (needs summary.json, config.toml "
                              "and runs.csv)")
-    summary = json.loads(summary_file.read_text(encoding="utf-8"))
-    rows = read_runs(runs_file)
-    if not 0 <= row < len(rows):
-        raise TerramechError(f"--replay {folder} {row}: no such row; the study has runs 0 to {len(rows) - 1}")
-    config, _ = load_scenario(str(config_file))
+
+    def damaged(file, what):
+        return TerramechError(f"--replay {folder}: {file.name} is damaged: {what}")
+
+    try:
+        summary = json.loads(summary_file.read_text(encoding="utf-8"))
+        rows = read_runs(runs_file)
+    except (UnicodeDecodeError, json.JSONDecodeError, csv.Error) as error:
+        file = summary_file if isinstance(error, json.JSONDecodeError) else runs_file
+        raise damaged(file, str(error).splitlines()[0]) from None
+    except OSError as error:
+        raise TerramechError(f"--replay {folder}: cannot read it: {error.strerror or error}") from None
+    entries = summary.get("keys") if isinstance(summary, dict) else None
+    if not isinstance(entries, list) or not all(isinstance(e, dict) and isinstance(e.get("key"), str)
+                                                for e in entries):
+        raise damaged(summary_file, "no list of varied keys ('keys')")
+    ids = []
+    for number, line in enumerate(rows, start=2):   # line 1 is the header
+        text = line.get("run")
+        if text is None or not text.strip().isdigit():
+            raise damaged(runs_file, f"line {number} has no run id (the 'run' column), {text!r}")
+        ids.append(int(text))
+    matches = [i for i, run in enumerate(ids) if run == row]
+    if not matches:
+        known = f"runs {min(ids)} to {max(ids)}" if ids else "no runs"
+        missing = f"; {len(set(range(max(ids) + 1)) - set(ids))} run ids are missing from runs.csv" \
+            if ids and len(set(ids)) != max(ids) + 1 else ""
+        raise TerramechError(f"--replay {folder} {row}: no run {row} in runs.csv; the study has {known}{missing}")
+    if len(matches) > 1:
+        raise damaged(runs_file, f"run {row} appears {len(matches)} times")
+    line = rows[matches[0]]
+    try:
+        config, _ = load_scenario(str(config_file))
+    except TerramechError as error:
+        raise damaged(config_file, str(error).replace("\n", " ")) from None
     keys, point = [], []
-    for entry in summary["keys"]:
-        key = resolve_key(entry["key"], config, option="--replay")
-        text = rows[row][key.column]
+    for entry in entries:
+        try:
+            key = resolve_key(entry["key"], config, option="--replay")
+        except UsageProblem as error:
+            raise damaged(summary_file, str(error)) from None
+        text = line.get(key.column)
+        if text is None:
+            raise damaged(runs_file, f"no column {key.column!r}")
         keys.append(key)
-        point.append(key.choice_index(text, "--replay") if key.categorical else int(text) if key.integer
-                     else float(text))
+        try:
+            value = key.choice_index(text, "--replay") if key.categorical else int(text) if key.integer \
+                else float(text)
+        except (ValueError, UsageProblem):
+            raise damaged(runs_file, f"run {row}: {key.column} holds {text!r}, not a value of the key") from None
+        if not key.categorical and not math.isfinite(value):
+            raise damaged(runs_file, f"run {row}: {key.column} holds {text!r}, not a finite number")
+        point.append(value)
     return config_file, point_overrides(keys, point)

@@ -92,13 +92,37 @@ def _values_of(key: StudyKey, spec) -> list[float]:
         return parse_choices(key, spec)
     if isinstance(spec, str):
         return parse_range(key, spec)
-    if isinstance(spec, tuple) and len(spec) == 3 and isinstance(spec[2], int) and not isinstance(spec[2], bool):
-        start, stop = (key.to_si(v) if isinstance(v, str) else float(v) for v in spec[:2])
-        return _grid(key, start, stop, spec[2], spec)
-    values = [key.to_si(v) if isinstance(v, str) else float(v) for v in spec]  # explicit values (SI if numbers)
+    if isinstance(spec, tuple):
+        # (start, stop, count): a count is a whole number (a Python or numpy integer), never a float or a bool,
+        # which would be taken for a third value ((600.0, 800.0, 3.0) is not the masses 600, 800 and 3 kg)
+        count = spec[2] if len(spec) == 3 else None
+        if len(spec) != 3 or isinstance(count, (bool, np.bool_)) or not isinstance(count, (int, np.integer)):
+            what = f"a tuple of {len(spec)}" if len(spec) != 3 else f"COUNT {count!r} ({type(count).__name__})"
+            raise UsageProblem(f"--vary {key.key}: {what}; a tuple is (START, STOP, COUNT) with COUNT a whole "
+                               "number (an int), e.g. (0.6, 1.2, 4); give explicit values as a list")
+        start, stop = (_number(key, v) for v in spec[:2])
+        return _grid(key, start, stop, int(count), spec)
+    if not isinstance(spec, (list, np.ndarray)):
+        raise UsageProblem(f"--vary {key.key}: {spec!r} ({type(spec).__name__}) is not a range; give "
+                           "\"START:STOP:COUNT\", a tuple (START, STOP, COUNT) or a list of values")
+    values = [_number(key, v) for v in spec]  # explicit values (SI if numbers)
     if not values:
         raise UsageProblem(f"--vary {key.key}: no values")
     return values
+
+
+def _number(key: StudyKey, value) -> float:
+    """A value of a key given in the API: a string with its unit, or a finite number in the key's SI unit."""
+    if isinstance(value, str):
+        return key.to_si(value)
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            or not np.isfinite(value):
+        raise UsageProblem(f"--vary {key.key}: {value!r} is not a value; give a finite number in "
+                           f"{key.unit or 'its unit'} or a string with its unit")
+    number = float(value)
+    if key.integer and number != round(number):
+        raise UsageProblem(f"--vary {key.key} = {value!r}: the key is a whole number (a count)")
+    return number
 
 
 def check_metrics(metrics, option: str = "--metric") -> list[str]:
