@@ -266,7 +266,7 @@ def test_replay_reruns_one_row_exactly(cli_study, tmp_path):
 
 @pytest.mark.parametrize("argv, expected", [
     (["--replay", "nowhere", "1"], "not a complete terramech study"),
-    (["--replay", "{out}", "99"], "no such row; the study has runs 0 to 23"),
+    (["--replay", "{out}", "99"], "no run 99 in runs.csv; the study has runs 0 to 23"),
     (["--replay", "{out}", "x"], "ROW must be a run number"),
 ])
 def test_bad_replay(cli_study, argv, expected):

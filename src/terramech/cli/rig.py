@@ -233,6 +233,9 @@ def format_report(result, args) -> str:
 def run(args) -> int:
     """Handler of ``terramech rig``."""
     wheel_cli.refuse_empty_paths(args, "rig", ("csv", "plot"))
+    for flag, path in (("--csv", args.csv), ("--plot", args.plot)):
+        if path:
+            _refuse_result_folder(flag, path)
     result = evaluate(args)
     if args.csv:
         _write(lambda: write_csv(result, args.csv), "--csv", args.csv)
@@ -247,6 +250,19 @@ def run(args) -> int:
                 print(f"{flag}: {path}")
     sys.stdout.flush()
     return 0
+
+
+def _refuse_result_folder(flag, path) -> None:
+    """``--csv`` and ``--plot`` must not write into a results directory (a run's or a study's): it would replace its files."""
+    from pathlib import Path
+
+    from . import UsageError
+
+    folder = Path(path).parent
+    if (folder / "summary.json").is_file():
+        raise UsageError(f"terramech rig: error: {flag} {str(path)!r}: {folder} is a terramech results directory "
+                         "(it holds summary.json); a file written there would change or replace a result's file; "
+                         "write the rig's table outside it")
 
 
 def _write(action, flag, path):

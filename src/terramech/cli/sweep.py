@@ -75,12 +75,34 @@ def progress_bar(kind: str, quiet: bool):
 
 
 def run_guarded(kind: str, out: Path, study):
-    """Run ``study()`` with Ctrl-C and unwritable directories reported as one line; (exit status, table)."""
+    """Run ``study()`` with signals, dying workers and unwritable directories reported as one line.
+
+    Returns (exit status, table).  SIGINT and SIGTERM stop the study (exit 130 and 143) as they
+    stop ``terramech run``: held while the finished directory is put in place, so the earlier
+    study at ``out`` stays whole, or the new one is complete and the message says so.
+    """
+    import signal
+
+    from ..sim import results
+    from ..study.execution import WorkerLost
+    from .run import _identity, _stop_signals
+
+    results.reset_stop_requests()
+    earlier = _identity(out)
     try:
-        return 0, study()
-    except KeyboardInterrupt:
-        print(f"terramech {kind}: interrupted; nothing written to {out}", file=sys.stderr)
-        return 130, None
+        with _stop_signals():
+            return 0, study()
+    except KeyboardInterrupt as stop:
+        signum = getattr(stop, "signum", signal.SIGINT)
+        what = "interrupted" if signum == signal.SIGINT else f"stopped by {signal.Signals(signum).name}"
+        done = _identity(out) not in (None, earlier) and (out / "summary.json").is_file()
+        told = f"the study was complete and is in {out}" if done else \
+            f"nothing written to {out}" + ("; the earlier study there is unchanged" if earlier else "")
+        print(f"terramech {kind}: {what}; {told}", file=sys.stderr)
+        return 128 + int(signum), None
+    except WorkerLost as error:
+        print(f"terramech {kind}: error: {error}; nothing written to {out}", file=sys.stderr)
+        return 1, None
     except OSError as error:
         print(f"terramech {kind}: error: cannot write {out}: {error.strerror or error}", file=sys.stderr)
         return 1, None

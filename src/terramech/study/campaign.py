@@ -9,8 +9,9 @@ from pathlib import Path
 
 from ..errors import ConfigError
 from .execution import execute
+from .guard import check_study_kind, study_lock
 from .keys import UsageProblem, point_overrides, resolve_key
-from .results import StudyTable, table_columns, write_study
+from .results import StudyTable, check_replaceable, table_columns, write_study
 
 __all__ = ["base_config", "resolve_keys", "check_runs", "run_study"]
 
@@ -85,7 +86,26 @@ def check_runs(base_toml: str, keys, values, describe, option: str = "--vary"):
 
 def run_study(kind: str, scenario_label: str, base_toml: str, keys, values, overrides_list, *, summary: dict,
               analyse, plot, out, workers, scheduler, chunk_size, progress) -> StudyTable:
-    """Run a study's runs, analyse the table, write the directory; the table with its summary."""
+    """Run a study's runs, analyse the table, write the directory; the table with its summary.
+
+    With ``out``, the study holds the study lock of ``out`` from before its first run until its
+    directory is in place, and refuses at once what it must not replace (see :mod:`.guard`).
+    """
+    if out is None:
+        return _run_study(kind, scenario_label, base_toml, keys, values, overrides_list, summary=summary,
+                          analyse=analyse, plot=plot, out=None, workers=workers, scheduler=scheduler,
+                          chunk_size=chunk_size, progress=progress)
+    out = Path(out)
+    with study_lock(out):
+        check_replaceable(out)
+        check_study_kind(out, kind)
+        return _run_study(kind, scenario_label, base_toml, keys, values, overrides_list, summary=summary,
+                          analyse=analyse, plot=plot, out=out, workers=workers, scheduler=scheduler,
+                          chunk_size=chunk_size, progress=progress)
+
+
+def _run_study(kind, scenario_label, base_toml, keys, values, overrides_list, *, summary, analyse, plot, out,
+               workers, scheduler, chunk_size, progress) -> StudyTable:
     started = time.perf_counter()
     rows, info = execute(base_toml, overrides_list, workers=workers, scheduler=scheduler, chunk_size=chunk_size,
                          progress=progress)
@@ -103,7 +123,7 @@ def run_study(kind: str, scenario_label: str, base_toml: str, keys, values, over
         written = Path(out)
         document["replay"] = f"terramech {kind} --replay {written} ROW"
         notes = write_study(written, columns, document, base_toml,
-                            plot=None if plot is None else (lambda folder: plot(folder, columns, document)))
+                            plot=None if plot is None else (lambda folder: plot(folder, columns, document)), kind=kind)
     document["execution"]["elapsed"] = round(time.perf_counter() - started, 3)
     return StudyTable(columns, document, written, notes)
 

@@ -32,6 +32,8 @@ import time
 import tomllib
 from dataclasses import dataclass
 
+from ..errors import TerramechError
+
 __all__ = ["Chunk", "plan_chunks", "execute", "run_chunk", "default_workers", "WorkerLost", "SCHEDULER_ENV"]
 
 SCHEDULER_ENV = "TERRAMECH_SCHEDULER"
@@ -42,7 +44,7 @@ POOL_RESTARTS = 3
 """How many times a local pool whose worker died is started again before the study gives up."""
 
 
-class WorkerLost(RuntimeError):
+class WorkerLost(TerramechError, RuntimeError):
     """Workers kept dying: the study stopped (nothing that looks complete is written)."""
 
 
@@ -133,12 +135,17 @@ def _set_threads(threads: int | None) -> int | None:
     return previous
 
 
-def _init_worker():
+def _init_worker(parent: int | None = None):
     """Pool worker start: Ctrl-C is the parent's to handle (it stops the pool); one numba thread.
 
     A worker starts no processes of its own; its default start method is set to fork so that
     the lock numba's threading layer creates is an unnamed one, and a worker the parent ends
     (Ctrl-C) leaves no named semaphore behind for the resource tracker to warn about.
+
+    A worker writes nothing to the terminal (its stdout goes to the null device), and it ends
+    itself within :data:`ORPHAN_CHECK` seconds once the study's process ``parent`` is gone (killed
+    with SIGKILL, it cannot stop its pool): an orphaned worker would hold the terminal or the
+    pipe the study's output goes to, and a pipeline (``terramech sweep ... | tee log``) would never end.
     """
     import multiprocessing
     import signal
@@ -146,6 +153,40 @@ def _init_worker():
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     multiprocessing.set_start_method("fork", force=True)
     _set_threads(1)
+    _detach_output()
+    if parent is not None:
+        _watch_parent(parent)
+
+
+ORPHAN_CHECK = 0.5
+"""Seconds between a pool worker's checks that the study's process is alive. [s]"""
+
+
+def _detach_output():
+    """Point this process's stdout at the null device (the pipe it inherited stays with the study's process)."""
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, 1)
+        os.close(null)
+    except OSError:
+        pass
+
+
+def _watch_parent(parent: int):
+    """A daemon thread that ends this process when process ``parent`` no longer exists."""
+    import threading
+
+    def watch():
+        while True:
+            time.sleep(ORPHAN_CHECK)
+            try:
+                os.kill(parent, 0)
+            except ProcessLookupError:
+                os._exit(1)
+            except OSError:   # exists, owned by someone else: not ours any more either (pid reused)
+                os._exit(1)
+
+    threading.Thread(target=watch, name="terramech-orphan-check", daemon=True).start()
 
 
 # --------------------------------------------------------------------------- the campaign
@@ -296,7 +337,7 @@ def _run_pool(chunks, base_toml, overrides_list, workers, store, results) -> int
         if not pending:
             return restarts
         pool = ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=context,
-                                   initializer=_init_worker)
+                                   initializer=_init_worker, initargs=(os.getpid(),))
         try:
             futures = [pool.submit(run_chunk, c.index, base_toml, overrides_list[c.start:c.stop]) for c in pending]
             try:
@@ -383,6 +424,12 @@ def _run_dask(client, chunks, base_toml, overrides_list, store):
                              f"-{c.index}", pure=False, retries=POOL_RESTARTS) for c in chunks]
     try:
         for future in as_completed(futures, loop=client.loop):
-            store(*future.result())
+            try:
+                result = future.result()
+            except Exception as error:
+                if type(error).__name__ != "KilledWorker":
+                    raise
+                raise WorkerLost(f"Dask workers died running a chunk {POOL_RESTARTS + 1} times ({error})") from None
+            store(*result)
     finally:
         client.cancel(futures)

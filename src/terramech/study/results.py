@@ -156,16 +156,32 @@ def check_replaceable(out: Path):
                              f"{', ...' if len(foreign) > 3 else ''}); choose another results directory")
 
 
-def write_study(out: Path, columns: dict, summary: dict, config_toml: str, plot=None) -> list[str]:
-    """Write a study's directory atomically; ``plot(folder)`` draws its PNGs there. Returns notes."""
+def write_study(out: Path, columns: dict, summary: dict, config_toml: str, plot=None, kind: str | None = None
+                ) -> list[str]:
+    """Write a study's directory atomically; ``plot(folder)`` draws its PNGs there. Returns notes.
+
+    ``kind`` (``"sweep"``, ``"montecarlo"``): a study of another kind at ``out`` is not replaced.
+    """
+    from .guard import check_study_kind
+
     out = Path(out)
-    check_replaceable(out)
+
+    def check(folder):
+        check_replaceable(folder)
+        if kind is not None:
+            check_study_kind(folder, kind)
+
+    check(out)
     out.parent.mkdir(parents=True, exist_ok=True)
+    from ..sim.results import _signals_held, put_in_place
+
     notes = []
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
     umask = os.umask(0)
     os.umask(umask)
+    tmp = None
     try:
+        with _signals_held():  # a signal right after mkdtemp is delivered inside the try: tmp is removed
+            tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
         tmp.chmod(0o777 & ~umask)
         (tmp / "config.toml").write_text(config_toml, encoding="utf-8")
         (tmp / "runs.csv").write_text(csv_text(columns), encoding="utf-8")
@@ -179,11 +195,11 @@ def write_study(out: Path, columns: dict, summary: dict, config_toml: str, plot=
                 notes.append('plots skipped: matplotlib is not installed (pip install "terramech[plot]")')
         # summary.json last: its presence marks a complete directory
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n", encoding="utf-8")
-        from ..sim.results import put_in_place
-
-        put_in_place(tmp, out, check=check_replaceable)   # locked, signals held, as a run's results
+        put_in_place(tmp, out, check=check)   # locked, signals held, as a run's results
     except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
+        if tmp is not None:
+            with _signals_held():
+                shutil.rmtree(tmp, ignore_errors=True)
         raise
     return notes
 
