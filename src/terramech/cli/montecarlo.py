@@ -61,7 +61,7 @@ def handle(args) -> int:
         status, table = run_guarded("montecarlo", out, lambda: montecarlo(
             args.scenario, args.vary, samples=samples, seed=seed, design=args.design, overrides=args.overrides,
             out=out, metric=args.metric, workers=workers, scheduler=args.scheduler, chunk_size=chunk,
-            progress=progress, plots=not args.no_plots))
+            progress=progress, plots=not args.no_plots, max_runs=count_option(args.max_runs, "--max-runs")))
     finally:
         close()
     if table is None:

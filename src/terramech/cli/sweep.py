@@ -41,6 +41,8 @@ def add_campaign_options(parser, kind: str):
                         "(default: $TERRAMECH_SCHEDULER; needs terramech[dask])")
     parser.add_argument("--replay", nargs=2, metavar=("DIR", "ROW"), help="run row ROW of the study in DIR again "
                         "and write its full results (as terramech run does)")
+    parser.add_argument("--max-runs", metavar="N", help="the most runs the study may have (default 100000); a "
+                        "larger study is refused with its size")
     parser.add_argument("--no-plots", action="store_true", help="do not draw the PNG plots")
     parser.add_argument("--json", action="store_true", help="print summary.json instead of a table")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -152,7 +154,7 @@ def handle(args) -> int:
         status, table = run_guarded("sweep", out, lambda: sweep(
             args.scenario, args.vary, overrides=args.overrides, out=out, metrics=args.metric or PLOT_METRICS,
             workers=workers, scheduler=args.scheduler, chunk_size=chunk, progress=progress,
-            plots=not args.no_plots))
+            plots=not args.no_plots, max_runs=count_option(args.max_runs, "--max-runs")))
     finally:
         close()
     if table is None:

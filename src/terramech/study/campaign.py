@@ -8,12 +8,18 @@ import tomllib
 from pathlib import Path
 
 from ..errors import ConfigError
-from .execution import execute
+from .execution import execute, scheduler_of
 from .guard import check_study_kind, study_lock
 from .keys import UsageProblem, point_overrides, resolve_key
 from .results import StudyTable, check_replaceable, table_columns, write_study
 
-__all__ = ["base_config", "resolve_keys", "check_runs", "run_study"]
+__all__ = ["base_config", "resolve_keys", "check_runs", "run_study", "check_arguments", "check_run_count",
+           "MAX_RUNS"]
+
+MAX_RUNS = 100_000
+"""The most runs a study starts without being asked for more (``max_runs``, ``--max-runs``): every run's
+config is validated before any runs (about a millisecond each), and a million runs of the default
+traverse are 1.2e11 simulated steps, days on a workstation."""
 
 
 def base_config(scenario: str, overrides=()):
@@ -22,6 +28,45 @@ def base_config(scenario: str, overrides=()):
 
     config, label = load_scenario(str(scenario), list(overrides))
     return config, resolved_toml(config), label
+
+
+def check_arguments(*, scenario, overrides, out, workers, chunk_size, progress, plots, max_runs) -> None:
+    """The API arguments a study shares, checked before anything runs: UsageProblem naming the argument.
+
+    (A unit string, a list or None where a number, path or function belongs would otherwise end in a
+    raw error from ``float()``, ``pathlib`` or ``re``.)
+    """
+    import os
+
+    def refuse(name, value, expected):
+        raise UsageProblem(f"{name} = {value!r} ({type(value).__name__}): expected {expected}", option=name)
+
+    if not isinstance(scenario, (str, os.PathLike)) or not str(scenario).strip():
+        refuse("scenario", scenario, "a built-in scenario name or a TOML file path")
+    if isinstance(overrides, str) or not isinstance(overrides, (list, tuple)) \
+            or not all(isinstance(o, str) for o in overrides):
+        refuse("overrides", overrides, 'a list of KEY=VALUE strings, e.g. [\'rover.mass="900 kg"\']')
+    if out is not None and (not isinstance(out, (str, os.PathLike)) or str(out).strip() in ("", ".", "..")):
+        refuse("out", out, "a results directory path of its own (or None)")
+    for name, value in (("workers", workers), ("chunk_size", chunk_size), ("max_runs", max_runs)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
+            refuse(name, value, "a whole number >= 1 (or None)")
+    if progress is not None and not callable(progress):
+        refuse("progress", progress, "a function progress(done, total) (or None)")
+    if not isinstance(plots, bool):
+        refuse("plots", plots, "True or False")
+
+
+def check_run_count(runs: int, config, max_runs: int | None, option: str = "--vary") -> None:
+    """Refuse, before anything is drawn or validated, a study above ``max_runs`` runs (default :data:`MAX_RUNS`)."""
+    limit = MAX_RUNS if max_runs is None else max_runs
+    if runs <= limit:
+        return
+    sim = config.simulation
+    steps = runs * (sim.time_limit / sim.time_step)
+    raise UsageProblem(f"{option}: {runs} runs (up to {steps:.2g} simulated steps of {sim.time_step:g} s, and about "
+                       f"{runs * 1e-3:.3g} s to check every run's config first) is above the limit of {limit} runs; "
+                       f"narrow the study, or pass --max-runs {runs} (max_runs={runs}) to run it", option=option)
 
 
 def resolve_keys(names, config, option: str = "--vary"):
@@ -95,6 +140,7 @@ def run_study(kind: str, scenario_label: str, base_toml: str, keys, values, over
         return _run_study(kind, scenario_label, base_toml, keys, values, overrides_list, summary=summary,
                           analyse=analyse, plot=plot, out=None, workers=workers, scheduler=scheduler,
                           chunk_size=chunk_size, progress=progress)
+    scheduler_of(scheduler, environment=workers is None)   # a malformed address: refused before anything is made
     out = Path(out)
     with study_lock(out):
         check_replaceable(out)

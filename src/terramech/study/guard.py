@@ -44,7 +44,32 @@ def study_lock(out):
         yield
         return
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    created = _make_parents(out.parent)
+    try:
+        with _locked(out, fcntl):
+            yield
+    finally:
+        for folder in reversed(created):   # a study that failed leaves no empty directories behind
+            try:
+                folder.rmdir()
+            except OSError:
+                break
+
+
+def _make_parents(folder: Path) -> list[Path]:
+    missing = []
+    while not folder.exists() and folder != folder.parent:
+        missing.append(folder)
+        folder = folder.parent
+    created = []
+    for part in reversed(missing):
+        part.mkdir()
+        created.append(part)
+    return created
+
+
+@contextmanager
+def _locked(out: Path, fcntl):
     path = _lock_path(out)
     while True:
         fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)

@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from ..errors import suggest
-from .campaign import base_config, check_runs, resolve_keys, run_study
+from .campaign import base_config, check_arguments, check_run_count, check_runs, resolve_keys, run_study
 from .distributions import DESIGNS, parse_distribution, sample
 from .keys import UsageProblem, vary_items
 from .results import METRICS, StudyTable, column_title
@@ -31,8 +31,8 @@ SENSITIVITY_METRICS = ("energy_per_distance", "mean_slip", "distance", "duration
 
 
 def check_count(value, option: str) -> int:
-    """A positive whole number from an int or its text, or a UsageProblem naming the option."""
-    if isinstance(value, bool) or not (isinstance(value, int) or (isinstance(value, str) and value.strip().isdigit())):
+    """A positive whole number from an int (numpy's too) or its text, or a UsageProblem naming the option."""
+    if isinstance(value, (bool, np.bool_)) or not (isinstance(value, (int, np.integer)) or (isinstance(value, str) and value.strip().isdigit())):
         raise UsageProblem(f"{option} {value!r}: expected a positive whole number, e.g. {option} 1000", option=option)
     count = int(value)
     if count < 1:
@@ -53,7 +53,8 @@ def _vary_items(vary):
 
 def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, seed: int, design: str = "random",
                overrides=(), out=None, metric: str = "energy_per_distance", workers: int | None = None,
-               scheduler=None, chunk_size: int | None = None, progress=None, plots: bool = True) -> StudyTable:
+               scheduler=None, chunk_size: int | None = None, progress=None, plots: bool = True,
+               max_runs: int | None = None) -> StudyTable:
     """Run a scenario over inputs sampled from distributions; the probability of getting stuck and more.
 
     Parameters
@@ -73,7 +74,7 @@ def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, se
         (``pip install "terramech[sobol]"``).
     metric : str
         What the sensitivity is of (one of :data:`SENSITIVITY_METRICS`).
-    overrides, out, workers, scheduler, chunk_size, progress, plots
+    overrides, out, workers, scheduler, chunk_size, progress, plots, max_runs
         As for :func:`terramech.sweep`.
 
     Returns
@@ -83,6 +84,8 @@ def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, se
         ``p_stuck_interval``, ``energy_per_distance_percentiles``, ``mean_slip_percentiles``,
         ``sensitivity`` (one value per key) and more.
     """
+    check_arguments(scenario=scenario, overrides=overrides, out=out, workers=workers, chunk_size=chunk_size,
+                    progress=progress, plots=plots, max_runs=max_runs)
     samples = check_count(samples, "--samples")
     seed = check_seed(seed)
     if design not in DESIGNS:
@@ -99,6 +102,7 @@ def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, se
     if not items:
         raise UsageProblem("--vary: give at least one KEY=DISTRIBUTION")
     keys = resolve_keys([k for k, _ in items], config)
+    check_run_count(samples * (len(keys) + 2) if design == "sobol" else samples, config, max_runs, "--samples")
     distributions = [parse_distribution(key, spec) for key, (_, spec) in zip(keys, items)]
     keys = [d.key for d in distributions]   # a categorical key holds the choices given, in their order
     values = sample(distributions, samples, seed, design)

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import itertools
+import math
 import re
 
 import numpy as np
 
 from ..errors import suggest
-from .campaign import base_config, check_runs, resolve_keys, run_study
+from .campaign import base_config, check_arguments, check_run_count, check_runs, resolve_keys, run_study
 from .keys import StudyKey, UsageProblem, vary_items
 from .results import METRICS, StudyTable, column_title
 
@@ -16,6 +17,9 @@ __all__ = ["sweep", "parse_range", "PLOT_METRICS", "NUMERIC_METRICS"]
 
 PLOT_METRICS = ("energy_per_distance", "mean_slip", "max_sinkage", "distance")
 """The metrics plotted when none are chosen."""
+
+GRID_VALUES_LIMIT = 10_000_000
+"""The most values of one key (a study's run limit, ``max_runs``, caps the whole grid)."""
 
 NUMERIC_METRICS = tuple(name for name, unit in METRICS.items() if unit is not None)
 
@@ -41,6 +45,9 @@ def _grid(key: StudyKey, start: float, stop: float, count: int, spec, option: st
     where = f"{option} {key.key}"
     if count < 1:
         raise UsageProblem(f"{where}: COUNT {count!r} must be a positive whole number of values", option=option)
+    if count > GRID_VALUES_LIMIT:   # before linspace allocates them (10^9 values: 8 GB)
+        raise UsageProblem(f"{where}: COUNT {count} is more values than a study can run (at most "
+                           f"{GRID_VALUES_LIMIT} on one key)", option=option)
     if count == 1 and start != stop:
         raise UsageProblem(f"{where}: COUNT 1 with START != STOP; give COUNT >= 2 for a range, or START = STOP",
                            option=option)
@@ -138,7 +145,7 @@ def check_metrics(metrics, option: str = "--metric") -> list[str]:
 
 def sweep(scenario: str = "apollo15-traverse", vary=(), *, overrides=(), out=None, metrics=PLOT_METRICS,
           workers: int | None = None, scheduler=None, chunk_size: int | None = None, progress=None,
-          plots: bool = True) -> StudyTable:
+          plots: bool = True, max_runs: int | None = None) -> StudyTable:
     """Run a scenario over the full grid of one or more config keys.
 
     Parameters
@@ -162,12 +169,19 @@ def sweep(scenario: str = "apollo15-traverse", vary=(), *, overrides=(), out=Non
         ``progress(done, total)`` is called as chunks complete.
     plots : bool
         Draw the PNG plots (with ``out``).
+    max_runs : int, optional
+        The most runs the study may have (default :data:`terramech.study.campaign.MAX_RUNS`); a
+        larger grid is refused before anything is validated, with its size.
 
     Returns
     -------
     StudyTable
         Column title -> values (``pandas.DataFrame(table)``); ``.summary`` is ``summary.json``.
     """
+    check_arguments(scenario=scenario, overrides=overrides, out=out, workers=workers, chunk_size=chunk_size,
+                    progress=progress, plots=plots, max_runs=max_runs)
+    if isinstance(metrics, str) or not all(isinstance(m, str) for m in metrics):
+        raise UsageProblem(f"metrics = {metrics!r}: expected a list of metric names", option="metrics")
     config, base_toml, label = base_config(scenario, overrides)
     items = _vary_items(vary)
     if not items:
@@ -175,6 +189,7 @@ def sweep(scenario: str = "apollo15-traverse", vary=(), *, overrides=(), out=Non
     metrics = check_metrics(list(metrics))
     keys = resolve_keys([k for k, _ in items], config)
     axes = [_values_of(key, spec) for key, (_, spec) in zip(keys, items)]
+    check_run_count(math.prod(len(a) for a in axes), config, max_runs)
     grid = [list(p) for p in itertools.product(*axes)]
 
     def describe(i):
