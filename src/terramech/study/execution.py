@@ -172,6 +172,20 @@ def _detach_output():
         pass
 
 
+def _alive(pid: int) -> bool:
+    """Process ``pid`` runs: it exists, is ours, and is not a zombie (dead, not yet reaped by its own parent)."""
+    try:
+        os.kill(pid, 0)
+    except OSError:   # gone, or another user's (the number reused)
+        return False
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as stat:
+            state = stat.read().rpartition(b")")[2].split()[0]
+    except (OSError, IndexError):   # no /proc (not Linux): kill() said it exists
+        return True
+    return state not in (b"Z", b"X")
+
+
 def _watch_parent(parent: int):
     """A daemon thread that ends this process when process ``parent`` no longer exists."""
     import threading
@@ -179,11 +193,7 @@ def _watch_parent(parent: int):
     def watch():
         while True:
             time.sleep(ORPHAN_CHECK)
-            try:
-                os.kill(parent, 0)
-            except ProcessLookupError:
-                os._exit(1)
-            except OSError:   # exists, owned by someone else: not ours any more either (pid reused)
+            if not _alive(parent):
                 os._exit(1)
 
     threading.Thread(target=watch, name="terramech-orphan-check", daemon=True).start()
