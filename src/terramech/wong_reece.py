@@ -551,7 +551,107 @@ def _entry_angle(load, n, rho, multiplier, ratio, const, u, du, diameter, k_plat
         idx = np.flatnonzero(bad)
         theta[idx], embedded[idx] = _bracketed(load[idx], _pick(n, idx), rho[idx], _pick(multiplier, idx),
                                                ratio[idx], const, u, du)
+    braked = np.flatnonzero(rho > 1.0)
+    if braked.size:
+        moved = _first_crossing(theta, embedded, braked, load, n, rho, multiplier, ratio, const, u, du)
+        have[moved] = False     # their forces are evaluated again at the new entry angle
     return theta, embedded, forces, have
+
+
+_BRANCH_SCAN = 24
+"""Entry angles of the scan for the physical root of a braked wheel's load balance, geometric from
+:data:`_BRANCH_SCAN_SPAN` below the root found up to it."""
+_BRANCH_SCAN_SPAN = 1e-6
+
+
+def _first_crossing(theta, embedded, idx, load, n, rho, multiplier, ratio, const, u, du):
+    """Move braked states to the physical root of the load balance: the smallest theta_1 with W = load.
+
+    Driving states have W rising with theta_1.  A braked wheel's shear stress in front of theta_m
+    points down on the rim (tau sin theta < 0): with a strong cohesion W can rise, fall and rise
+    again, and the secant or the bracket can settle on a later root -- one where W falls as theta_1
+    grows (the sinkage would fall as the load rises) or, past a dip below zero, at the axle.  The
+    wheel sinks from the surface until the soil carries it: the root is the first crossing of W
+    through the load from below.  A geometric scan below the root found (for a state flagged
+    embedded, below pi/2) finds the first scan angle where W >= load; regula falsi in the scan
+    interval below it gives the root.  A state with no crossing keeps its flag: no sinkage up to
+    the axle carries the load.  Updates ``theta`` and ``embedded`` in place; returns the indices moved.
+    """
+    top = np.where(embedded[idx], _ENTRY_MAX, theta[idx])
+    grid = top[:, None] * np.geomspace(_BRANCH_SCAN_SPAN, 1.0, _BRANCH_SCAN)[None, :]   # (states, scan)
+    m = grid.shape[1]
+    flat = grid.ravel()
+    rep = np.repeat(idx, m)
+    w = _integrals(flat, _pick(n, rep), rho[rep], _pick(multiplier, rep), ratio[rep], const, u, du,
+                   load_only=True)[0].reshape(grid.shape)
+    above = w >= load[idx, None] * (1.0 - _LOAD_TOLERANCE)
+    first = np.argmax(above, axis=1)
+    found = above.any(axis=1)
+    # an earlier crossing than the root found: the first scan angle carrying the load is not the last one
+    # (the root itself), or the state was flagged embedded and the scan found one
+    move = found & ((first < m - 1) | embedded[idx])
+    if not move.any():
+        return idx[:0]
+    states = idx[move]
+    j = first[move]
+    lo = np.where(j > 0, grid[move, np.maximum(j - 1, 0)], 0.0)
+    hi = grid[move, j]
+    theta[states] = _regula_falsi(load[states], lo, hi, _pick(n, states), rho[states], _pick(multiplier, states),
+                                  ratio[states], const, u, du)
+    embedded[states] = False
+    return states
+
+
+def most_carried_load(resistance: WongReeceResistance, slip: float, points: int = 2000) -> tuple[float, float]:
+    """``(W, theta_1)``: the largest load the model carries at ``slip`` on entry angles up to pi/2, and where.
+
+    For a report on a state with no balance (``embedded``): a braked wheel on a strongly cohesive
+    soil can carry at most micronewtons at any sinkage, its shear pulling the rim down. [N], [rad]
+    """
+    n, rho, multiplier = resistance._parameters(np.full(points, float(slip)))
+    soil, wheel = resistance.contact.soil, resistance.contact.wheel
+    const = _Constants(k=soil.k_c / wheel.width + soil.k_phi, c=soil.cohesion, tan_phi=math.tan(soil.friction_angle),
+                       K=soil.shear_modulus, r=wheel.radius, r_s=resistance.shear_radius, b=wheel.width,
+                       theta2=resistance.rear_angle)
+    theta = _ENTRY_MAX * np.geomspace(1e-9, 1.0, points)
+    ratio = np.full(points, resistance.a0 + resistance.a1 * float(slip))
+    w = _integrals(theta, n, rho, multiplier, ratio, const, resistance._u, resistance._du, load_only=True)[0]
+    best = int(np.argmax(w))
+    return float(w[best]), float(theta[best])
+
+
+def _regula_falsi(load, lo, hi, n, rho, multiplier, ratio, const, u, du):
+    """The root of W - load in [lo, hi], where W(lo) < load <= W(hi), by Illinois regula falsi."""
+
+    def residual(theta, idx):
+        return _integrals(theta, _pick(n, idx), rho[idx], _pick(multiplier, idx), ratio[idx], const, u, du,
+                          load_only=True)[0] - load[idx]
+
+    every = np.arange(load.size)
+    lo, hi = lo.copy(), hi.copy()
+    f_lo = np.where(lo > 0.0, residual(np.maximum(lo, 1e-300), every), -load)
+    f_hi = residual(hi, every)
+    theta = hi.copy()
+    active = f_hi > 0.0
+    side = np.zeros(load.size)
+    for _ in range(_ROOT_ITERATIONS):
+        k = np.flatnonzero(active)
+        if k.size == 0:
+            break
+        a, b_, fa, fb = lo[k], hi[k], f_lo[k], f_hi[k]
+        x = (a * fb - b_ * fa) / (fb - fa)
+        x = np.where((x > a) & (x < b_), x, 0.5 * (a + b_))
+        fx = residual(x, k)
+        theta[k] = x
+        right = fx > 0.0
+        hi[k] = np.where(right, x, b_)
+        f_hi[k] = np.where(right, fx, np.where(side[k] > 0.0, 0.5 * fb, fb))
+        lo[k] = np.where(right, a, x)
+        f_lo[k] = np.where(right, np.where(side[k] < 0.0, 0.5 * fa, fa), fx)
+        side[k] = np.where(right, -1.0, 1.0)
+        done = (fx == 0.0) | (hi[k] - lo[k] <= _ROOT_TOLERANCE * _ENTRY_MAX) | (np.abs(fx) <= _LOAD_TOLERANCE * load[k])
+        active[k[done]] = False
+    return theta
 
 
 def _bracketed(load, n, rho, multiplier, ratio, const, u, du):

@@ -7,8 +7,12 @@ import pytest
 from scipy import integrate, special
 
 import terramech as tm
+from terramech.contact import WheelSoilContact
 from terramech.errors import ParameterError
 from terramech.formulas import sinkage as bekker_sinkage
+from terramech.models import WheelModel
+from terramech.soil import SoilParameter
+from terramech.wheel import WheelParameter
 from terramech.wong_reece import WongReeceResistance, lyasko_multiplier, reference_forces
 
 LUNAR = tm.SoilParameter.from_preset("lunar-white-paper")
@@ -325,3 +329,85 @@ def test_no_warning_over_the_valid_domain():
     f = wr.evaluate(loads, slip=slips)
     for name, value in f.as_dict().items():
         assert np.all(np.isfinite(np.asarray(value, dtype=float))), name
+
+
+# ----------------------------------------------------------------------------- the physical root of the load balance
+
+def _load_curve(resistance, slip, thetas):
+    """W(theta_1) of the model at one slip on the given entry angles (the integrals the solve balances)."""
+    from terramech import wong_reece as wr
+
+    n, rho, multiplier = resistance._parameters(np.full(thetas.size, float(slip)))
+    soil, wheel = resistance.contact.soil, resistance.contact.wheel
+    const = wr._Constants(k=soil.k_c / wheel.width + soil.k_phi, c=soil.cohesion,
+                          tan_phi=math.tan(soil.friction_angle), K=soil.shear_modulus, r=wheel.radius,
+                          r_s=resistance.shear_radius, b=wheel.width, theta2=resistance.rear_angle)
+    ratio = np.full(thetas.size, resistance.a0 + resistance.a1 * float(slip))
+    return wr._integrals(thetas, n, rho, multiplier, ratio, const, resistance._u, resistance._du, load_only=True)[0]
+
+
+def _edge_wheel():
+    # the soil of the reported case: c = 65.1 kPa, phi = 10.4 deg, n = 0.525 on a 34.1 cm x 5.64 cm wheel
+    soil = SoilParameter(k_c=535.0, k_phi=1.44e5, n=0.525, cohesion=65.1e3, friction_angle=math.radians(10.4),
+                         unit_weight=1e4, shear_modulus=0.038)
+    return WheelModel("wong-reece").resistance(WheelSoilContact(soil, WheelParameter(diameter=0.341, width=0.0564)))
+
+
+@pytest.mark.parametrize("slip", [-0.999, -0.99, -0.95])
+@pytest.mark.parametrize("load", [1e-9, 1e-7, 1e-6, 5e-6, 1e-5])
+def test_a_braked_wheel_at_a_tiny_load_sinks_to_the_first_root(slip, load):
+    # W(theta_1) rises from 0, peaks (1.8e-5 N at s = -0.999) and falls below zero: a braked wheel on this soil
+    # carries micronewtons at most; where it carries the load, it sinks to the first crossing, not to the axle
+    resistance = _edge_wheel()
+    forces = resistance.evaluate(load, slip=slip)
+    grid = np.geomspace(1e-9, math.pi / 2, 20000)            # a fine scan, independent of the solve's own
+    w = _load_curve(resistance, slip, grid)
+    first = grid[np.flatnonzero(w >= load)[0]]
+    assert not forces.embedded
+    # the scan's spacing is 0.1 % (ln(pi/2 / 1e-9) / 20000 = 1.06e-3): the root lies in the step below `first`
+    assert first * (1.0 - 1.1e-3) <= float(forces.entry_angle) <= first
+    w_root = _load_curve(resistance, slip, np.array([float(forces.entry_angle)]))[0]
+    assert w_root == pytest.approx(load, rel=1e-9)          # the solve's own tolerance is 1e-13 on W / load
+    assert abs(float(forces.tractive_force)) < 1.0          # not the -714 N of the clamped state at the axle
+
+
+def test_a_load_no_sinkage_carries_is_flagged_with_what_the_soil_carries(capsys):
+    from terramech.cli import main
+    from terramech.wong_reece import most_carried_load
+
+    resistance = _edge_wheel()
+    most, _ = most_carried_load(resistance, -0.999)
+    grid = np.geomspace(1e-9, math.pi / 2, 20000)
+    assert most == pytest.approx(_load_curve(resistance, -0.999, grid).max(), rel=1e-3)   # scans of 2000 and 20000
+    assert 1e-5 < most < 1e-4                                 # micronewtons: no state for 1 mN to 3 kN
+    for load in (1e-3, 1.0, 3e3):
+        assert resistance.evaluate(load, slip=-0.999).embedded
+    status = main(["wheel", "--model", "wong-reece", "--diameter", "34.1 cm", "--width", "5.64 cm", "--n", "0.525",
+                   "--k-c", "535 N/m^1.525", "--k-phi", "1.44e5 N/m^2.525", "--cohesion", "65.1 kPa",
+                   "--friction-angle", "10.4 deg", "--unit-weight", "1e4 N/m^3", "--shear-modulus", "3.8 cm",
+                   "--slip", "-0.999", "--load", "1 N"])
+    out = capsys.readouterr().out
+    assert status == 0
+    assert "NO BALANCE: no sinkage up to the axle carries W = 1 N at s = -0.999; at this slip the soil carries at " \
+           "most 1.82e-05 N" in out
+
+
+def test_braked_states_of_plausible_soils_sit_on_the_physical_branch():
+    # random plausible soils, braked slips and loads: a balanced state is the first crossing of W through the
+    # load; a state flagged embedded has no crossing at all
+    rng = np.random.default_rng(14)
+    grid = np.geomspace(1e-9, math.pi / 2, 4000)
+    for _ in range(60):
+        soil = SoilParameter(k_c=10 ** rng.uniform(2, 4.5), k_phi=10 ** rng.uniform(5, 7), n=rng.uniform(0.5, 1.5),
+                             cohesion=10 ** rng.uniform(2, 4.9), friction_angle=math.radians(rng.uniform(5, 45)),
+                             unit_weight=1.5e4, shear_modulus=10 ** rng.uniform(-2.7, -1.3))
+        wheel = WheelParameter(diameter=rng.uniform(0.2, 1.0), width=rng.uniform(0.05, 0.3))
+        resistance = WheelModel("wong-reece").resistance(WheelSoilContact(soil, wheel))
+        slip, load = -rng.uniform(0.5, 1.0), 10 ** rng.uniform(-9, 3.5)
+        forces = resistance.evaluate(load, slip=slip)
+        carried = np.flatnonzero(_load_curve(resistance, slip, grid) >= load)
+        if forces.embedded:
+            assert carried.size == 0, (soil, wheel, slip, load)
+        else:
+            # the grid's step is 0.53 % (ln(pi/2 / 1e-9) / 4000): no crossing a step or more below the root
+            assert carried.size and grid[carried[0]] >= float(forces.entry_angle) * (1.0 - 6e-3), (soil, slip, load)

@@ -253,7 +253,8 @@ def run(args) -> int:
 
 
 def _refuse_result_folder(flag, path) -> None:
-    """``--csv`` and ``--plot`` must not write into a results directory (a run's or a study's): it would replace its files."""
+    """``--csv`` and ``--plot`` must not write into a results directory (a run's or a study's): it would
+    replace its files."""
     from pathlib import Path
 
     from . import UsageError

@@ -499,6 +499,16 @@ def format_wong_reece_report(forces, resistance, args) -> str:
     lines.append(f"  {'embedded':<{width}}  {'yes' if forces.embedded else 'no':<8} "
                  + ("the load is not carried above the axle: theta_1 = 90 deg" if forces.embedded
                     else f"theta_1 = {math.degrees(forces.entry_angle):.4g} deg < 90 deg"))
+    if forces.embedded:   # no state of the model: say so, and what the soil carries at this slip
+        from ..wong_reece import most_carried_load
+
+        most, where = most_carried_load(resistance, float(forces.slip))
+        why = " (the braked wheel's shear pulls the rim down)" if forces.slip < 0.0 and most < forces.normal_load \
+            else ""
+        lines.append(f"NO BALANCE: no sinkage up to the axle carries W = {_number(forces.normal_load)} N at "
+                     f"s = {_number(forces.slip)}; at this slip the soil carries at most {most:.3g} N, at theta_1 = "
+                     f"{math.degrees(where):.3g} deg{why}. The forces above are the clamped state's at theta_1 = "
+                     "90 deg, not an answer.")
     return "\n".join(lines)
 
 

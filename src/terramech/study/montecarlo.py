@@ -32,7 +32,8 @@ SENSITIVITY_METRICS = ("energy_per_distance", "mean_slip", "distance", "duration
 
 def check_count(value, option: str) -> int:
     """A positive whole number from an int (numpy's too) or its text, or a UsageProblem naming the option."""
-    if isinstance(value, (bool, np.bool_)) or not (isinstance(value, (int, np.integer)) or (isinstance(value, str) and value.strip().isdigit())):
+    whole = isinstance(value, (int, np.integer)) or (isinstance(value, str) and value.strip().isdigit())
+    if isinstance(value, (bool, np.bool_)) or not whole:
         raise UsageProblem(f"{option} {value!r}: expected a positive whole number, e.g. {option} 1000", option=option)
     count = int(value)
     if count < 1:
