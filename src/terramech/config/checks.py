@@ -140,6 +140,61 @@ def physical_problems(config: ScenarioConfig) -> list[str]:
         problems += _recording_problems(config, int(math.ceil(steps - 1e-9)))
     for i, zone in enumerate(config.terrain.soil):
         problems += _soil_problems(f"terrain.soil.{i}", zone)
+    problems += bound_problems(config)
+    return problems
+
+
+# Bounds of values that, each valid in TOML terms, make a run mean nothing (a run of 1e-30 kg, a recording
+# stride longer than the run).  Each is a physical or a logical limit, with its reason in the message.
+MASS_MIN = 0.1
+"""[kg] lighter than any wheeled rover (the MINERVA-II hoppers on Ryugu weigh about 1 kg)."""
+SPEED_LIMIT = 100.0
+"""[m/s] 360 km/h: faster than any wheeled vehicle off a road (the terramechanics models are of slow wheels)."""
+PATH_LIMIT = 1.0e6
+"""[m] 1000 km: a path longer than any planetary traverse (Opportunity drove 45 km in 14 years)."""
+GROUSER_LIMIT = 1000
+"""more grousers than any wheel has room for (a 0.8 m wheel with 1000 would space them 2.5 mm apart)."""
+
+
+def bound_problems(config: ScenarioConfig) -> list[str]:
+    """Values without a bound of their own that would run to a meaningless answer, each with why."""
+    problems = []
+    r, sim, control = config.rover, config.simulation, config.controller
+    if r.mass < MASS_MIN:
+        problems.append(f"[rover] mass = {_q(r.mass, 'kg')}: below {_q(MASS_MIN, 'kg')}, lighter than any wheeled "
+                        "rover (the MINERVA-II hoppers weigh about 1 kg); the soil models have no meaning for it; "
+                        "check the unit")
+    speeds = [("target_speed", control.target_speed), ("hold_speed", control.hold_speed)]
+    speeds += [(f"speed_profile.{i}", v) for i, (_, v) in enumerate(control.speed_profile or [])]
+    for key, value in speeds:
+        if value is not None and value > SPEED_LIMIT:
+            problems.append(f"[controller] {key} = {_q(value, 'm/s')}: above {_q(SPEED_LIMIT, 'm/s')} (360 km/h), "
+                            "faster than any wheeled vehicle off a road; check the unit")
+    asked = max((v for key, v in speeds if v is not None and key != "hold_speed"), default=0.0)
+    if asked > 0.0 and sim.stuck_speed >= asked:
+        problems.append(f"[simulation] stuck_speed = {_q(sim.stuck_speed, 'm/s')} is not below the fastest speed "
+                        f"asked for ({_q(asked, 'm/s')}): every run would count as stuck at full speed; lower "
+                        "simulation.stuck_speed (default 0.01 m/s)")
+    if sim.stuck_time < sim.time_step:
+        problems.append(f"[simulation] stuck_time = {_q(sim.stuck_time, 's')} is shorter than time_step = "
+                        f"{_q(sim.time_step, 's')}: getting stuck is judged over whole steps; raise "
+                        "simulation.stuck_time (default 5 s)")
+    for i, seg in enumerate(config.terrain.segments or []):
+        if seg.length > PATH_LIMIT:
+            problems.append(f"[terrain.segments.{i}] length = {_q(seg.length, 'm')}: above {_q(PATH_LIMIT, 'm')} "
+                            "(1000 km), longer than any planetary traverse; check the unit")
+    wheels = [("rover.wheel", r.wheel)] + [(f"rover.axles.{i}.wheel", a.wheel) for i, a in enumerate(r.axles)
+                                           if a.wheel is not None]
+    for section, wheel in wheels:
+        if wheel.grouser_count > GROUSER_LIMIT:
+            problems.append(f"[{section}] grouser_count = {wheel.grouser_count}: above {GROUSER_LIMIT}, more than a "
+                            "wheel has room for; it is the number of grousers around the rim (the LRV's mesh "
+                            "wheel had none, rover wheels have 12 to 60)")
+    steps = step_count(sim)
+    if math.isfinite(steps) and sim.time_step <= sim.time_limit and sim.record_every > max(1.0, steps):
+        problems.append(f"[simulation] record_every = {sim.record_every} is more than the run's "
+                        f"{math.ceil(steps - 1e-9)} steps (time_limit / time_step): the timeseries would hold "
+                        "at most its first row; lower simulation.record_every")
     return problems
 
 
