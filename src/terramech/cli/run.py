@@ -160,6 +160,18 @@ def _fmt(value, unit="", digits=4):
     return f"{value:.{digits}g} {unit}".rstrip()
 
 
+ROLL_NOTE_SLIP = 0.05
+"""Mean slip from which the summary says what "roll" means (beside a large slip it reads as a contradiction)."""
+
+
+def _roll_note(s: dict) -> list:
+    """One line saying that a rolling wheel slips: roll is the regime of the torques, not s = 0."""
+    if s["mean_slip"] < ROLL_NOTE_SLIP or not s["regime_fraction"].get("roll"):
+        return []
+    return [("", f"(roll: motor torque below the soil's limit r H(1), the wheel propels; in the slip model a "
+                 f"rolling wheel still slips, here {s['mean_slip']:.2f} on average)")]
+
+
 def format_summary(name: str, s: dict, out, model=None) -> str:
     """The summary table printed by ``terramech run`` (with the wheel model's row when ``model`` is given)."""
     rows = [("scenario", name)]
@@ -176,6 +188,7 @@ def format_summary(name: str, s: dict, out, model=None) -> str:
         ("max sinkage", _fmt(1e3 * s["max_sinkage"], "mm")),
         ("mean slip", _fmt(s["mean_slip"])),
         ("regimes (wheel-time)", ", ".join(f"{k} {100 * v:.1f} %" for k, v in s["regime_fraction"].items())),
+        *_roll_note(s),
         ("motor-limited", f"{100 * s['motor_limited_fraction']:.1f} % of driven wheel-time"),
         ("safe load exceeded", f"{s['safe_load_exceeded']} wheel-steps"),
         ("stuck at", _fmt(s["stuck_position"], "m")),
