@@ -342,3 +342,22 @@ def test_a_state_that_goes_non_finite_is_a_simulation_error():
     with pytest.raises(tm.SimulationError, match=r"became non-finite at step 1 \(t = 0.01 s\)") as info:
         tm.sim.simulate(model, settings)
     assert info.value.step == 1 and info.value.time == pytest.approx(0.01) and info.value.quantity
+
+
+def test_a_motor_limited_rover_that_stops_ends_stalled_in_both_loops():
+    # slope-climb's 18 deg slope with a 0.7 N m motor: the rover climbs a little, stops and stays at rest with
+    # every driven wheel in stall (its motor at its limit) or spin; it ends "stalled" stuck_time (5 s) after it
+    # stopped, instead of running to its 900 s time limit.  The numpy loop is the independent path (1e-9 as above)
+    config, label = load_scenario("slope-climb", ['rover.drive.motor_torque="0.7 N m"', 'simulation.time_step="20 ms"'])
+    model, settings = batch_model([config], label)
+    fast = tm.sim.simulate(model, settings)
+    slow = tm.sim.simulate_reference(model, settings).summary[0]
+    s = fast.summary[0]
+    assert s["termination"] == slow["termination"] == "stalled"
+    for key in ("distance", "duration", "energy"):
+        assert s[key] == pytest.approx(slow[key], rel=1e-9, abs=1e-12), key
+    assert s["duration"] < 100.0 and s["stuck_position"] is None
+    speed = fast.timeseries["speed"][:, 0]
+    time = fast.timeseries["time"][:, 0]
+    at_rest = time > s["duration"] - 5.0 + 1e-9          # the last stuck_time of the run
+    assert np.all(np.abs(speed[at_rest]) < 0.01)          # slower than stuck_speed all through it

@@ -60,8 +60,8 @@ S_TAN_PHI, S_TAN_RUPTURE, S_TAN_PASSIVE = range(12, 15)
 N_SOIL = 15
 # --- rover state SS[b, :]
 X, V, INTEGRAL, LONGITUDINAL, STOP_INDEX, STOP_TIMER, STUCK_FOR, STEP, ACTIVE, TERMINATION, DURATION, \
-    STUCK_POSITION, ELEVATION0, STATUS, ACTIVE_STEPS, CAPPED, STATUS_STEP, ITERATIONS = range(18)
-N_SS = 18
+    STUCK_POSITION, ELEVATION0, STATUS, ACTIVE_STEPS, CAPPED, STATUS_STEP, ITERATIONS, STALLED_FOR = range(19)
+N_SS = 19
 # --- per-wheel running sums AW[b, w, :]
 E_BATTERY, E_MOTOR, E_SLIP, E_COMPACTION, E_BULLDOZING, E_ROLLING, E_BRAKE, SLIP_SUM, OVERLOADED, MAX_SINKAGE, \
     MOTOR_LIMITED, DRIVEN_STEPS, REG_ROLL, REG_STALL, REG_SLIP, REG_SPIN, WR_ENTRY = range(17)
@@ -82,8 +82,8 @@ REC_ROVER = ("time", "position", "elevation", "speed", "target_speed", "slope", 
 REC_WHEEL = ("normal_load", "sinkage", "slip", "tractive_force", "resistance", "motor_torque", "brake_torque",
              "angular_speed", "regime")
 
-TERM_TIME_LIMIT, TERM_COMPLETED, TERM_STUCK, TERM_FAILED = 0, 1, 2, 3
-TERMINATIONS = ("time_limit", "completed", "stuck", "failed")
+TERM_TIME_LIMIT, TERM_COMPLETED, TERM_STUCK, TERM_FAILED, TERM_STALLED = 0, 1, 2, 3, 4
+TERMINATIONS = ("time_limit", "completed", "stuck", "failed", "stalled")
 STATUS_QUANTITY = {1: "speed", 2: "angular_speed", 3: "position", 4: "normal_load", 5: "sinkage",
                    6: "energy"}
 ROLL, STALL, SLIP, SPIN = 0, 1, 2, 3
@@ -1025,6 +1025,7 @@ def _run_rover(b, k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, 
         ss[b, DURATION] = time
         # --- bookkeeping
         spinning = True
+        stalled = True      # no driven wheel propels, those in stall at their motor's limit: it cannot start
         any_driven = False
         for w in range(nw):
             omega[b, w] = ch[w, C_OMEGA]
@@ -1048,6 +1049,8 @@ def _run_rover(b, k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, 
                 aw[b, w, MOTOR_LIMITED] += ch[w, C_MOTOR_LIMITED]
                 if regime != SPIN:
                     spinning = False
+                if regime != SPIN and (regime != STALL or ch[w, C_MOTOR_LIMITED] == 0.0):
+                    stalled = False
         if record and k % every == 0 and k // every < rr.shape[1]:
             row = k // every
             energy = 0.0
@@ -1077,12 +1080,19 @@ def _run_rover(b, k_end, rp, ap, wp, tdist, telev, tslope, zstart, soil, pdist, 
             ss[b, STUCK_FOR] += dt
         else:
             ss[b, STUCK_FOR] = 0.0
+        if any_driven and stalled and not spinning and abs(ss[b, V]) < rp[b, STUCK_SPEED]:
+            ss[b, STALLED_FOR] += dt
+        else:
+            ss[b, STALLED_FOR] = 0.0
         if ss[b, X] >= rp[b, END]:
             ss[b, TERMINATION] = TERM_COMPLETED
             ss[b, ACTIVE] = 0.0
         elif ss[b, STUCK_FOR] >= rp[b, STUCK_TIME] - 1e-9:
             ss[b, TERMINATION] = TERM_STUCK
             ss[b, STUCK_POSITION] = ss[b, X]
+            ss[b, ACTIVE] = 0.0
+        elif ss[b, STALLED_FOR] >= rp[b, STUCK_TIME] - 1e-9:
+            ss[b, TERMINATION] = TERM_STALLED
             ss[b, ACTIVE] = 0.0
     if k >= last:
         ss[b, ACTIVE] = 0.0

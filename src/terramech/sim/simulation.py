@@ -2,8 +2,11 @@
 
 :func:`simulate` advances a :class:`~terramech.sim.dynamics.BatchModel` (one rover or
 many) until every rover has finished: at the end of the path (``completed``), at
-the time limit (``time_limit``), or stuck (``stuck``: slower than ``stuck_speed``
-with every driven wheel in regime ``spin`` for ``stuck_time``).
+the time limit (``time_limit``), stuck (``stuck``: slower than ``stuck_speed``
+with every driven wheel in regime ``spin`` for ``stuck_time``) or stalled (``stalled``:
+as slow, with no driven wheel propelling -- each in regime ``stall`` at its motor's limit or
+in ``spin``, not all spinning -- for ``stuck_time``: a motor-limited rover that stopped and
+cannot start again).
 """
 
 from __future__ import annotations
@@ -105,6 +108,7 @@ def simulate_reference(model: BatchModel, settings: SimulationSettings) -> Batch
     active = np.ones(b, dtype=bool)
     termination = np.array(["time_limit"] * b, dtype=object)
     stuck_for = np.zeros(b)
+    stalled_for = np.zeros(b)
     stuck_position = np.full(b, np.nan)
     driven = model.stall_torque > 0.0
     totals = {name: np.zeros((b, w)) for name in ("battery", "motor", *ENERGY_TERMS)}
@@ -148,7 +152,14 @@ def simulate_reference(model: BatchModel, settings: SimulationSettings) -> Batch
         stuck = active & ~done & (stuck_for >= settings.stuck_time - 1e-9)
         termination[stuck] = "stuck"
         stuck_position = np.where(stuck, state.position, stuck_position)
-        active &= ~(done | stuck)
+        # stalled: at rest, no driven wheel propels (each in stall or spin, not all spinning: that is stuck), and
+        # those in stall are at their motor's limit: it cannot start again
+        held = np.all(((regime == REGIMES.index("stall")) & ch["motor_limited"]) | (regime == REGIMES.index("spin"))
+                      | ~driven, axis=1) & driven.any(axis=1) & ~spinning
+        stalled_for = np.where(active & slow & held, stalled_for + dt, 0.0)
+        stalled = active & ~done & ~stuck & (stalled_for >= settings.stuck_time - 1e-9)
+        termination[stalled] = "stalled"
+        active &= ~(done | stuck | stalled)
         if not active.any():
             break
     kinetic = 0.5 * model.mass * state.speed**2 + 0.5 * (model.inertia * state.angular_speed**2).sum(axis=1)
