@@ -159,3 +159,15 @@ def test_a_numpy_integer_count_is_a_count():
     # (600, 800, np.int64(3)) is three evenly spaced masses: 600, 700 and 800 kg (not the masses 600, 800, 3)
     table = tm.sweep("soft-soil", {"rover.mass": (600.0, 800.0, np.int64(3))}, **STUDY, plots=False)
     assert table["rover.mass [kg]"] == [600.0, 700.0, 800.0]
+
+
+def test_the_config_check_reports_its_progress():
+    # a study's configs are checked before any run (1 to 3 ms each): a progress with a checking attribute sees it
+    seen = []
+
+    def progress(done, total):
+        pass
+
+    progress.checking = lambda done, total: seen.append((done, total))
+    tm.sweep("apollo15-traverse", {"rover.mass": "600 kg:800 kg:3"}, **STUDY, plots=False, progress=progress)
+    assert seen == [(0, 3), (3, 3)]

@@ -69,7 +69,23 @@ def progress_bar(kind: str, quiet: bool):
                        smoothing=0.1)
         bar.update(done - bar.n)
 
+    checking_bar = None
+
+    def checking(done, total):
+        """The bar of the config check before the runs (a large study checks for a while)."""
+        nonlocal checking_bar
+        if checking_bar is None:
+            checking_bar = tqdm(total=total, desc=f"terramech {kind}: checking configs", unit="run",
+                                disable=not show, file=sys.stderr, leave=False)
+        checking_bar.update(done - checking_bar.n)
+        if done >= total:
+            checking_bar.close()
+
+    progress.checking = checking
+
     def close():
+        if checking_bar is not None:
+            checking_bar.close()
         if bar is not None:
             bar.close()
 

@@ -18,7 +18,7 @@ __all__ = ["base_config", "resolve_keys", "check_runs", "run_study", "check_argu
 
 MAX_RUNS = 100_000
 """The most runs a study starts without being asked for more (``max_runs``, ``--max-runs``): every run's
-config is validated before any runs (about a millisecond each), and a million runs of the default
+config is validated before any runs (1 to 3 ms each), and a million runs of the default
 traverse are 1.2e11 simulated steps, days on a workstation."""
 
 
@@ -65,7 +65,7 @@ def check_run_count(runs: int, config, max_runs: int | None, option: str = "--va
     sim = config.simulation
     steps = runs * (sim.time_limit / sim.time_step)
     raise UsageProblem(f"{option}: {runs} runs (up to {steps:.2g} simulated steps of {sim.time_step:g} s, and about "
-                       f"{runs * 1e-3:.3g} s to check every run's config first) is above the limit of {limit} runs; "
+                       f"{runs * 3e-3:.3g} s to check every run's config first) is above the limit of {limit} runs; "
                        f"narrow the study, or pass --max-runs {runs} (max_runs={runs}) to run it", option=option)
 
 
@@ -107,16 +107,25 @@ def _check_exponent(key, config, option):
                            "(their units then follow n, and each point is checked)", option=option)
 
 
-def check_runs(base_toml: str, keys, values, describe, option: str = "--vary"):
+CHECK_REPORT_EVERY = 500
+"""Runs between two reports of the config check (about a second: a check takes 1 to 3 ms a run)."""
+
+
+def check_runs(base_toml: str, keys, values, describe, option: str = "--vary", progress=None):
     """Every run's overrides, after validating each run's config (before anything runs).
 
     ``describe(i)`` names run ``i`` in a message (``point 3 (rover.wheel.diameter = 0.2 m)``).
+    ``progress``: a study's progress callable; if it has a ``checking(done, total)`` attribute, that is
+    called every :data:`CHECK_REPORT_EVERY` runs while the configs are checked (a bar before the runs).
     """
     from ..config import apply_overrides, build, validate
 
     base = tomllib.loads(base_toml)
     overrides_list = []
+    report = getattr(progress, "checking", None)
     for i, point in enumerate(values):
+        if report is not None and i % CHECK_REPORT_EVERY == 0:
+            report(i, len(values))
         overrides = point_overrides(keys, point)
         try:
             build(validate(apply_overrides(copy.deepcopy(base), overrides, source="study"), "study"), "study")
@@ -126,6 +135,8 @@ def check_runs(base_toml: str, keys, values, describe, option: str = "--vary"):
             raise UsageProblem(f"{option} {named}: {describe(i)} is not a valid config: {problems}",
                                option=option) from None
         overrides_list.append(overrides)
+    if report is not None:
+        report(len(values), len(values))
     return overrides_list
 
 

@@ -112,7 +112,7 @@ def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, se
         return "sample " + str(i) + " (" + ", ".join(f"{k.key} = {k.format(v)}" for k, v in zip(keys, values[i])) \
             + "); narrow its distribution or bound it with truncnorm(mean, sd, low, high)"
 
-    overrides_list = check_runs(base_toml, keys, values.tolist(), describe)
+    overrides_list = check_runs(base_toml, keys, values.tolist(), describe, progress=progress)
     summary = {"samples": samples, "seed": seed, "design": design,
                "keys": [{"key": k.key, "column": k.column, **d.describe()} for k, d in zip(keys, distributions)],
                "overrides": list(overrides), "sensitivity_metric": metric}

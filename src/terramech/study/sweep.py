@@ -195,7 +195,7 @@ def sweep(scenario: str = "apollo15-traverse", vary=(), *, overrides=(), out=Non
     def describe(i):
         return "point " + str(i) + " (" + ", ".join(f"{k.key} = {k.format(v)}" for k, v in zip(keys, grid[i])) + ")"
 
-    overrides_list = check_runs(base_toml, keys, grid, describe)
+    overrides_list = check_runs(base_toml, keys, grid, describe, progress=progress)
     summary = {"keys": [{"key": k.key, "unit": k.unit, "column": k.column, "values": [k.cell(x) for x in v],
                          "spec": s if isinstance(s, str) else None}
                         for k, v, (_, s) in zip(keys, axes, items)],
