@@ -151,7 +151,10 @@ def test_simulator_climbs_half_a_degree_below_and_not_half_a_degree_above():
             assert summary["termination"] == "completed", (label, summary)
             assert summary["distance"] >= end - 1e-9
         else:
-            assert summary["termination"] in ("stuck", "time_limit"), (label, summary)
+            # a motor too weak for the slope stops the rover at rest with its motors at their limit: stalled
+            # (it ran to its time limit before that termination); the others spin in place: stuck
+            assert summary["termination"] in (("stalled",) if label == "weak-motor" else ("stuck", "time_limit")), \
+                (label, summary)
             assert summary["distance"] < end
             assert summary["distance"] < 1.0, (label, summary)   # it never really gets going
 

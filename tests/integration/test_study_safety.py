@@ -308,3 +308,21 @@ def test_a_killed_campaign_leaves_no_worker_holding_its_output(tmp_path):
     assert process.returncode == -signal.SIGKILL
     assert out == "chunk\n"
     assert time.monotonic() - start < 180
+
+
+def test_a_pool_that_keeps_dying_is_one_line(capsys, tmp_path, monkeypatch):
+    # WorkerLost is the library's error: one line, exit 1 (not the user's mistake), nothing written
+    from terramech.study import execution
+
+    def dying(*args, **kwargs):
+        raise execution.WorkerLost("pool workers died 4 times; 2 of 2 chunks not run")
+
+    monkeypatch.setattr(execution, "_run_pool", dying)
+    out = tmp_path / "study"
+    code = main(["sweep", "--vary", "rover.mass=600 kg:800 kg:2", "--workers", "2", "--chunk-size", "1", "--out",
+                 str(out), "--quiet", "--no-plots", *SET])
+    err = capsys.readouterr().err
+    assert code == 1
+    assert err == f"terramech sweep: error: pool workers died 4 times; 2 of 2 chunks not run; nothing written to {out}\n"
+    assert list(tmp_path.iterdir()) == []
+    assert issubclass(execution.WorkerLost, TerramechError)
