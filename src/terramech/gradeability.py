@@ -291,12 +291,20 @@ def gradeability(scenario: str = DEFAULT_SCENARIO, overrides=(), *, soil_zone: i
         ``max_slope`` [rad], ``max_slope_deg``, ``limited_by`` and the balance at the
         maximum (see the module docstring).
     """
+    import os
+
     from .config import batch_model, load_scenario
     from .errors import ConfigError, ParameterError
 
+    if not isinstance(scenario, (str, os.PathLike)):
+        raise ParameterError(f"gradeability: scenario = {scenario!r} ({type(scenario).__name__}): expected a "
+                             "built-in scenario name or a TOML file path", field="scenario", value=scenario)
     if isinstance(overrides, str):
         raise ConfigError([f"overrides must be a list of KEY=VALUE strings, not one string ({overrides!r}); "
                            f"write [{overrides!r}]"], source="gradeability")
+    if not isinstance(overrides, (list, tuple)) or not all(isinstance(o, str) for o in overrides):
+        raise ParameterError(f"gradeability: overrides = {overrides!r}: expected a list of KEY=VALUE strings, e.g. "
+                             "['rover.mass=\"900 kg\"']", field="overrides", value=overrides)
     from .models import WheelModel
 
     config, label = load_scenario(scenario, list(overrides))

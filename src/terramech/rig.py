@@ -158,8 +158,22 @@ class RigResult:
         return plot_rig(self, path, title=title)
 
 
+def _numbers(name, value, unit):
+    """A number or a list of numbers as floats; a string (a unit), None or text: ParameterError naming it."""
+    items = value if isinstance(value, (list, tuple, np.ndarray)) else [value]
+    if value is None or any(isinstance(v, (str, bytes)) or v is None or isinstance(v, bool) for v in items):
+        raise ParameterError(f"rig.{name} = {value!r}: expected a number or a list of numbers in {unit} (the Python "
+                             "API takes SI numbers; a unit string belongs on the command line)", field=name,
+                             value=value)
+    try:
+        return np.atleast_1d(np.asarray(value, dtype=float))
+    except (TypeError, ValueError):
+        raise ParameterError(f"rig.{name} = {value!r}: expected a number or a list of numbers in {unit}",
+                             field=name, value=value) from None
+
+
 def _loads(normal_load) -> np.ndarray:
-    loads = np.atleast_1d(np.asarray(normal_load, dtype=float))
+    loads = _numbers("normal_load", normal_load, "N")
     if loads.ndim != 1 or loads.size == 0:
         raise ParameterError(f"rig.normal_load must be a number or a list of numbers, not shape {loads.shape}",
                              field="normal_load", value=normal_load)
@@ -170,11 +184,12 @@ def _loads(normal_load) -> np.ndarray:
 
 def _slips(slip, points) -> np.ndarray:
     if slip is None:
-        if isinstance(points, bool) or not float(points).is_integer() or points < 2:
+        if isinstance(points, bool) or not isinstance(points, (int, float, np.integer, np.floating)) \
+                or not float(points).is_integer() or points < 2:
             raise ParameterError(f"rig.points = {points!r} must be a whole number >= 2 (the sweep runs from "
                                  "slip -1 to 1)", field="points", value=points)
         return np.linspace(-1.0, 1.0, int(points))
-    slips = np.atleast_1d(np.asarray(slip, dtype=float))
+    slips = _numbers("slip", slip, "[-1, 1]")
     if slips.ndim != 1 or slips.size == 0:
         raise ParameterError(f"rig.slip must be a list of slips, not shape {slips.shape}", field="slip", value=slip)
     check_range("rig", "slip", slips, "", low=-1.0, high=1.0, hint="Slip is a ratio in [-1, 1] (0.2 means 20 %).")

@@ -18,6 +18,7 @@ import pytest
 import terramech as tm
 from terramech.cli import SUBCOMMANDS, main
 from terramech.errors import TerramechError
+from terramech.rig import rig
 
 SHORT = ["--set", 'simulation.time_limit="0.2 s"', "--set", 'simulation.time_step="20 ms"']  # 10 steps
 MASS = 'rover.mass=600 kg:800 kg:2'
@@ -109,6 +110,8 @@ def _bad_progress():
 
 
 # (function, arguments, keyword arguments, exception class, fragment of its message)
+WHEEL = tm.WheelParameter(diameter=0.818, width=0.23)
+LUNAR = tm.SoilParameter.from_preset("lunar-white-paper")
 STUDY = dict(overrides=['simulation.time_limit="0.2 s"', 'simulation.time_step="20 ms"'], workers=1)
 API_CORPUS = [
     # a count given as a float, numpy bool or True is not a third value: refused naming the key
@@ -142,11 +145,22 @@ API_CORPUS = [
      {**STUDY, "samples": 3.0, "seed": 1}, TerramechError, "--samples 3.0"),
     (tm.montecarlo, ("soft-soil", {"rover.mass": "uniform(600 kg, 800 kg)"}),
      {**STUDY, "samples": 4, "seed": 1, "progress": 3}, TerramechError, "progress = 3"),
+    # the other commands' functions
+    (tm.gradeability, (None,), {}, TerramechError, "scenario = None"),
+    (tm.gradeability, (["apollo15-traverse"],), {}, TerramechError, "scenario = ['apollo15-traverse']"),
+    (tm.gradeability, ("apollo15-traverse", [None]), {}, TerramechError, "overrides = [None]"),
+    (tm.gradeability, ("apollo15-traverse",), {"soil_zone": "0"}, TerramechError, "soil_zone = '0'"),
+    (rig, (WHEEL, LUNAR, "1 kN"), {}, TerramechError, "rig.normal_load = '1 kN': expected a number"),
+    (rig, (WHEEL, LUNAR, None), {}, TerramechError, "rig.normal_load = None"),
+    (rig, (WHEEL, LUNAR, [283.5]), {"points": "5"}, TerramechError, "rig.points = '5'"),
+    (rig, (WHEEL, LUNAR, [283.5], ["0.1"]), {}, TerramechError, "rig.slip = ['0.1']"),
+    (tm.load_result, (None,), {}, TerramechError, "load_result: path = None"),
+    (tm.load_result, (3,), {}, TerramechError, "load_result: path = 3"),
 ]
 
 
 @pytest.mark.parametrize("function, args, kwargs, error, fragment", API_CORPUS,
-                         ids=[f"{c[0].__name__}: {c[4][:40]}" for c in API_CORPUS])
+                         ids=[f"{getattr(c[0], '__name__', c[0])}: {c[4][:40]}" for c in API_CORPUS])
 def test_hostile_api_call(tmp_path, monkeypatch, function, args, kwargs, error, fragment):
     monkeypatch.chdir(tmp_path)
     with pytest.raises(error) as raised:

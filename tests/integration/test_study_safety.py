@@ -323,6 +323,7 @@ def test_a_pool_that_keeps_dying_is_one_line(capsys, tmp_path, monkeypatch):
                  str(out), "--quiet", "--no-plots", *SET])
     err = capsys.readouterr().err
     assert code == 1
-    assert err == f"terramech sweep: error: pool workers died 4 times; 2 of 2 chunks not run; nothing written to {out}\n"
+    assert err == ("terramech sweep: error: pool workers died 4 times; 2 of 2 chunks not run; nothing written to "
+                   f"{out}\n")
     assert list(tmp_path.iterdir()) == []
     assert issubclass(execution.WorkerLost, TerramechError)

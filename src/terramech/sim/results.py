@@ -364,6 +364,9 @@ def load_result(path) -> RunResult:
     """
     from ..errors import ResultError
 
+    if not isinstance(path, (str, os.PathLike)):
+        raise ResultError(f"load_result: path = {path!r} ({type(path).__name__}): expected a results directory "
+                          "path", path=None)
     path = Path(path)
     if _HIDDEN_LEFTOVER.match(path.name):
         kind = "an unfinished run's" if ".partial-" in path.name else "a replaced result's"
