@@ -49,25 +49,17 @@ when the largest pull is at s* < 1 (more torque would give more pull).  With an
 unlimited motor s* = 1; with unlimited traction a wheel does not slip and gives
 T_stall / r less the model's resistance at s = 0 and its rolling friction.
 
-**Tipping.**  However strong its grip, a rover on a slope theta pitches over backwards
-about its rearmost axle once the moment of its weight's downhill component about that
-axle beats the moment of the component normal to the slope: tan(theta_tip) = x_r / h,
-with x_r the distance of the centre of mass ahead of the rearmost axle and h
-``com_height`` (the front axle's load is then 0 in :func:`terramech.sim.normal_loads`).
-``tip_over_slope`` is that static slope; the maximum slope is never above it.
+**Tipping.**  However strong its grip, a rover pitches over backwards about its rearmost axle
+at the static slope ``tip_over_slope`` (:func:`terramech.tipping.tip_over_slope`); the maximum
+slope is never above it.
 
 ``limited_by`` says which limit binds at the maximum slope: ``"tip-over"`` when the
 static tip-over slope is below the traction and motor answer, else ``"motor"`` when the
 wheels held back by their motor's stall torque (T_stall / r < H(1)) give the larger
 share of the available thrust, ``"traction"`` otherwise.
 
-Where the model stops meaning anything: at a load so small (a rover of grams, a gravity
-of 1e-5 m/s^2) that a wheel's motion resistance exceeds its own normal load, the white
-paper's resistance terms (eqs. 15-17: bulldozing keeps a term in c z that falls more
-slowly with the load than the traction) are outside any soil they were fitted to; the
-result then says so in ``notes`` rather than reporting a slope as an answer.  ``traction_limit_slope`` and
-``motor_limit_slope`` are the maximum slopes with only one of the two limits (an
-unlimited motor, or unlimited soil traction), for comparison.
+Where the model stops meaning anything (a wheel's motion resistance above its own load, at a
+gravity of 1e-5 m/s^2 or a rover of grams), the result says so in ``notes``.
 """
 
 from __future__ import annotations
@@ -340,38 +332,15 @@ def gradeability(scenario: str = DEFAULT_SCENARIO, overrides=(), *, soil_zone: i
                   soil_zone=int(soil_zone), soil=soil.name or f"terrain.soil.{soil_zone}", mass=float(model.mass[0]),
                   gravity=float(model.gravity[0]), _balance=balance, model=wheel_model.options())
     result = _result(balance, theta, wheel_model, model, common)
+    from .tipping import answer_limits, tip_over_slope
+
     tip = tip_over_slope(model.axle_offset[0], float(model.com_height[0]))
     if tip < theta:   # it tips over before traction or motor stop it: the balance there
         result = _result(balance, tip, wheel_model, model, common)
         result.limited_by = "tip-over"
     result.tip_over_slope, result.traction_motor_slope = tip, theta
-    result.notes += _limits(result)
+    result.notes += answer_limits(result, _STEEPEST)
     return result
-
-
-def tip_over_slope(axle_offset, com_height: float) -> float:
-    """The static slope where a rover pitches over backwards about its rearmost axle. [rad]
-
-    tan(theta_tip) = x_r / h: x_r the distance of the centre of mass ahead of the rearmost axle
-    (``-min(axle_offset)``), h the height of the centre of mass.
-    """
-    behind = -float(np.min(axle_offset))
-    return math.atan2(max(behind, 0.0), float(com_height))
-
-
-def _limits(result: GradeabilityResult) -> list[str]:
-    """Where the answer means little: a wheel whose resistance exceeds its load, or no slope at all."""
-    heavy = [w for w in result.wheels if w["normal_load"] > 0.0 and w["motion_resistance"] > w["normal_load"]]
-    if heavy:
-        w = heavy[0]
-        return [f"the motion resistance of {w['name']} ({w['motion_resistance']:.3g} N) exceeds its normal load "
-                f"({w['normal_load']:.3g} N): at a load this small (mass {result.mass:.3g} kg, gravity "
-                f"{result.gravity:.3g} m/s^2) the model's resistance terms are outside the soils they describe, "
-                "and the slope means little"]
-    if result.max_slope <= -_STEEPEST + 1e-12:
-        return ["the rover moves on no slope the search reaches (down to -89 deg): its wheels' resistance beats "
-                "their thrust even with gravity's help"]
-    return []
 
 
 def _result(balance, theta, wheel_model, model, common) -> GradeabilityResult:
