@@ -133,8 +133,8 @@ def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, se
 SOBOL_MIN_SAMPLES = 8
 """The fewest base points of the sobol design.  The 95 % intervals of the indices are bootstrap intervals
 (SALib resamples the N base points 100 times); N points have only C(2N-1, N) distinct resamples, 35 for
-N = 4 and 6435 for N = 8, so below 8 the interval is no interval (``--samples 1`` gave a total index of 2.0
-with confidence 0.0)."""
+N = 4 and 6435 for N = 8, so below 8 the interval is no interval (with one base point the estimator can
+give a total index of 2.0 with an interval of width 0)."""
 
 
 def _check_sobol(samples: int) -> None:
