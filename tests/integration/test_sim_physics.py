@@ -403,18 +403,23 @@ def test_stuck_is_declared_stuck_time_after_every_driven_wheel_spins_at_rest():
 
 
 def test_not_stuck_while_one_driven_axle_does_not_spin():
-    # weak front drive (24 N m stall, below what the soil takes at its load): the front wheels stall
-    # while the rear wheels spin, the rover at rest on 18 deg for ~20 s: four times stuck_time, never stuck
+    # weak front drive (24 N m stall, below what the soil takes at its load): the front wheels stall at
+    # their motor's limit while the rear wheels spin, the rover at rest on 18 deg: not stuck (not every
+    # driven wheel spins) but stalled, stuck_time (5 s) after it came to rest, not at the 30 s time limit
     drive = '{motor_torque="0.3 N m", gear_ratio=80, max_motor_speed="10000 rpm", efficiency=0.75}'
     result, summary = run([CLIMB_18, f"rover.axles.1.drive={drive}", 'simulation.time_limit="30 s"'],
                           scenario="slope-climb")
     ts = result.timeseries
     at_rest = np.abs(ts["speed"][:, 0]) < 0.01
     regime = ts["regime"][:, 0]
-    rear_spins = np.all(regime[:, REAR] == REGIMES.index("spin"), axis=1)
-    front_spins = np.any(regime[:, FRONT] == REGIMES.index("spin"), axis=1)
-    assert np.sum(at_rest & rear_spins & ~front_spins) * DT > 3 * 5.0
-    assert summary["termination"] == "time_limit" and summary["stuck_position"] is None
+    spin, stall = REGIMES.index("spin"), REGIMES.index("stall")
+    none_propels = np.all((regime == spin) | (regime == stall), axis=1)
+    all_spin = np.all(regime == spin, axis=1)
+    last = ts["time"][:, 0] > summary["duration"] - 5.0 + 1e-9     # the last stuck_time of the run
+    assert np.all((at_rest & none_propels & ~all_spin)[last])      # at rest, no wheel propels, not stuck
+    assert np.any(np.all(regime[:, REAR] == spin, axis=1) & np.all(regime[:, FRONT] == stall, axis=1))
+    assert summary["termination"] == "stalled" and summary["stuck_position"] is None
+    assert summary["duration"] < 30.0
 
 
 # --------------------------------------------------------------------------- speed profile

@@ -184,7 +184,7 @@ def test_rig_points_are_the_model_at_the_same_load_and_slip(wr_rig):
         assert_allclose(r.drawbar_pull_coefficient[i], f.drawbar_pull / load, rtol=1e-13, atol=1e-15)
     assert r.model == WheelModel("wong-reece")
     assert [k for k in r.curves()[0]] == ["normal_load", "slip", *CURVE_FIELDS, "self_propelled_slip",
-                                          "peak_efficiency_slip"]
+                                          "peak_efficiency_slip", "embedded"]
 
 
 def test_rig_efficiency_is_drawbar_power_over_axle_power(wr_rig):

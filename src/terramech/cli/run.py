@@ -168,8 +168,8 @@ def _roll_note(s: dict) -> list:
     """One line saying that a rolling wheel slips: roll is the regime of the torques, not s = 0."""
     if s["mean_slip"] < ROLL_NOTE_SLIP or not s["regime_fraction"].get("roll"):
         return []
-    return [("", f"(roll: motor torque below the soil's limit r H(1), the wheel propels; in the slip model a "
-                 f"rolling wheel still slips, here {s['mean_slip']:.2f} on average)")]
+    return [("roll means", f"motor torque below the soil's limit r H(1) and the wheel propels; in the slip model a "
+                           f"rolling wheel still slips ({s['mean_slip']:.2f} on average here)")]
 
 
 def format_summary(name: str, s: dict, out, model=None) -> str:
