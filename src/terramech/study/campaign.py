@@ -171,7 +171,7 @@ def _run_study(kind, scenario_label, base_toml, keys, values, overrides_list, *,
                 "termination_counts": _counts(columns["termination"])}
     document.update(analyse(columns))
     document["execution"] = {k: (round(v, 3) if isinstance(v, float) else v) for k, v in info.items()}
-    from .. import __version__
+    from .._version import __version__
 
     document["terramech_version"] = __version__
     notes = []
