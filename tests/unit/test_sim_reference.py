@@ -90,12 +90,13 @@ def test_a_run_to_the_time_limit_on_a_downhill_with_brakes():
 
 def test_a_batch_whose_rovers_finish_at_different_times():
     # three rovers on one 6 m path: a light one, a heavy one and one with a weak motor that cannot
-    # reach the end in 9 s; each rover's summary is its own, a finished rover is frozen
+    # start (at rest with its motors at their limit: it ends stalled, stuck_time after it came to rest);
+    # each rover's summary is its own, a finished rover is frozen
     variants = ([], ['rover.mass="1400 kg"'], ['rover.drive.motor_torque="0.15 N m"'])
     fast, slow = runs("apollo15-traverse", [*SHORT_PATH, 'simulation.time_limit="9 s"', "simulation.record_every=2"],
                       variants)
     assert slow.termination == fast.termination
-    assert slow.termination[0] == "completed" and slow.termination[2] == "time_limit"
+    assert slow.termination[0] == "completed" and slow.termination[2] == "stalled"
     durations = [s["duration"] for s in slow.summary]
     assert len(set(durations)) == 3                                       # three different ends
     same(fast.summary, slow.summary)
