@@ -744,3 +744,13 @@ def test_a_run_completes_when_the_front_axle_reaches_the_end(positions):
     assert result.summary[0]["termination"] == "completed"
     assert x[-1] >= 12.0 - 1.147 > x[-2]
     assert result.summary[0]["duration"] == pytest.approx(0.02 * len(x), rel=1e-12)   # rounding of the sum
+
+
+def test_summary_says_what_roll_means_beside_a_large_mean_slip():
+    # "roll 100 %" beside a mean slip of 0.30 reads as a contradiction: one row says a rolling wheel slips
+    rows = dict(line.split("  ", 1) for line in format_summary("demo", summary(mean_slip=0.30), None).splitlines())
+    rows = {k.strip(): v.strip() for k, v in rows.items()}
+    assert rows["roll means"] == ("motor torque below the soil's limit r H(1) and the wheel propels; in the slip "
+                                  "model a rolling wheel still slips (0.30 on average here)")
+    # below a mean slip of 0.05 (ROLL_NOTE_SLIP) there is nothing to explain
+    assert "roll means" not in format_summary("demo", summary(mean_slip=0.01), None)
