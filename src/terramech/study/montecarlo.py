@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from ..errors import suggest
-from .campaign import base_config, check_runs, resolve_keys, run_study
+from .campaign import base_config, check_arguments, check_run_count, check_runs, resolve_keys, run_study
 from .distributions import DESIGNS, parse_distribution, sample
 from .keys import UsageProblem, vary_items
 from .results import METRICS, StudyTable, column_title
@@ -31,8 +31,9 @@ SENSITIVITY_METRICS = ("energy_per_distance", "mean_slip", "distance", "duration
 
 
 def check_count(value, option: str) -> int:
-    """A positive whole number from an int or its text, or a UsageProblem naming the option."""
-    if isinstance(value, bool) or not (isinstance(value, int) or (isinstance(value, str) and value.strip().isdigit())):
+    """A positive whole number from an int (numpy's too) or its text, or a UsageProblem naming the option."""
+    whole = isinstance(value, (int, np.integer)) or (isinstance(value, str) and value.strip().isdigit())
+    if isinstance(value, (bool, np.bool_)) or not whole:
         raise UsageProblem(f"{option} {value!r}: expected a positive whole number, e.g. {option} 1000", option=option)
     count = int(value)
     if count < 1:
@@ -53,7 +54,8 @@ def _vary_items(vary):
 
 def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, seed: int, design: str = "random",
                overrides=(), out=None, metric: str = "energy_per_distance", workers: int | None = None,
-               scheduler=None, chunk_size: int | None = None, progress=None, plots: bool = True) -> StudyTable:
+               scheduler=None, chunk_size: int | None = None, progress=None, plots: bool = True,
+               max_runs: int | None = None) -> StudyTable:
     """Run a scenario over inputs sampled from distributions; the probability of getting stuck and more.
 
     Parameters
@@ -73,7 +75,7 @@ def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, se
         (``pip install "terramech[sobol]"``).
     metric : str
         What the sensitivity is of (one of :data:`SENSITIVITY_METRICS`).
-    overrides, out, workers, scheduler, chunk_size, progress, plots
+    overrides, out, workers, scheduler, chunk_size, progress, plots, max_runs
         As for :func:`terramech.sweep`.
 
     Returns
@@ -83,6 +85,8 @@ def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, se
         ``p_stuck_interval``, ``energy_per_distance_percentiles``, ``mean_slip_percentiles``,
         ``sensitivity`` (one value per key) and more.
     """
+    check_arguments(scenario=scenario, overrides=overrides, out=out, workers=workers, chunk_size=chunk_size,
+                    progress=progress, plots=plots, max_runs=max_runs)
     samples = check_count(samples, "--samples")
     seed = check_seed(seed)
     if design not in DESIGNS:
@@ -99,6 +103,7 @@ def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, se
     if not items:
         raise UsageProblem("--vary: give at least one KEY=DISTRIBUTION")
     keys = resolve_keys([k for k, _ in items], config)
+    check_run_count(samples * (len(keys) + 2) if design == "sobol" else samples, config, max_runs, "--samples")
     distributions = [parse_distribution(key, spec) for key, (_, spec) in zip(keys, items)]
     keys = [d.key for d in distributions]   # a categorical key holds the choices given, in their order
     values = sample(distributions, samples, seed, design)
@@ -107,7 +112,7 @@ def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, se
         return "sample " + str(i) + " (" + ", ".join(f"{k.key} = {k.format(v)}" for k, v in zip(keys, values[i])) \
             + "); narrow its distribution or bound it with truncnorm(mean, sd, low, high)"
 
-    overrides_list = check_runs(base_toml, keys, values.tolist(), describe)
+    overrides_list = check_runs(base_toml, keys, values.tolist(), describe, progress=progress)
     summary = {"samples": samples, "seed": seed, "design": design,
                "keys": [{"key": k.key, "column": k.column, **d.describe()} for k, d in zip(keys, distributions)],
                "overrides": list(overrides), "sensitivity_metric": metric}
@@ -125,7 +130,18 @@ def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, se
                      scheduler=scheduler, chunk_size=chunk_size, progress=progress)
 
 
+SOBOL_MIN_SAMPLES = 8
+"""The fewest base points of the sobol design.  The 95 % intervals of the indices are bootstrap intervals
+(SALib resamples the N base points 100 times); N points have only C(2N-1, N) distinct resamples, 35 for
+N = 4 and 6435 for N = 8, so below 8 the interval is no interval (with one base point the estimator can
+give a total index of 2.0 with an interval of width 0)."""
+
+
 def _check_sobol(samples: int) -> None:
+    if samples < SOBOL_MIN_SAMPLES:
+        raise UsageProblem(f"--samples {samples}: the sobol design needs at least {SOBOL_MIN_SAMPLES} base points "
+                           "(a power of 2); with fewer the indices and their bootstrap intervals mean nothing, "
+                           f"e.g. --samples {SOBOL_MIN_SAMPLES} or more", option="--samples")
     if samples & (samples - 1):
         below = 1 << (samples.bit_length() - 1)
         raise UsageProblem(f"--samples {samples}: the sobol design needs a power of 2 of base points "
@@ -210,6 +226,16 @@ def analyse_runs(columns, keys, values, *, design, samples, seed, metric) -> dic
             out["sensitivity"] = {k.key: indices["ST"][j] for j, k in enumerate(keys)}
             out["sensitivity_detail"] = {k.key: {name: indices[name][j] for name in indices}
                                          for j, k in enumerate(keys)}
+            out["sensitivity_interval"] = {k.key: [indices["ST"][j] - indices["ST_conf"][j],
+                                                   indices["ST"][j] + indices["ST_conf"][j]]
+                                           for j, k in enumerate(keys)}
+            outside = [f"{name} of {k.key} = {indices[name][j]:.3g} +- {indices[name + '_conf'][j]:.3g}"
+                       for j, k in enumerate(keys) for name in ("S1", "ST")
+                       if indices[name][j] - indices[name + "_conf"][j] > 1.0
+                       or indices[name][j] + indices[name + "_conf"][j] < 0.0]
+            if outside:
+                notes.append("Sobol' indices outside [0, 1] beyond their 95 % interval (" + "; ".join(outside)
+                             + "): the estimates have not converged; raise --samples")
     else:
         out["sensitivity_method"] = "spearman rank correlation"
         detail = {k.key: spearman(values[:, j], y) for j, k in enumerate(keys)}
@@ -221,9 +247,21 @@ def analyse_runs(columns, keys, values, *, design, samples, seed, metric) -> dic
         out["sensitivity_by_metric"] = {
             m: {k.key: spearman(values[:, j], metric_values(columns, m))[0] for j, k in enumerate(keys)}
             for m in SENSITIVITY_METRICS}
+    out["p_stuck_sensitivity"] = _stuck_sensitivity(columns, keys, values, design, seed)
     ranked = [(abs(v), k) for k, v in out["sensitivity"].items() if v is not None and math.isfinite(v)]
     out["most_influential"] = max(ranked)[1] if ranked else None
     if design == "sobol":
         notes.append("runs of a Saltelli design are not independent draws: p_stuck's interval is approximate")
     out["analysis_notes"] = notes
     return out
+
+
+def _stuck_sensitivity(columns, keys, values, design, seed) -> dict:
+    """Each input's sensitivity for getting stuck, over every run (a stuck run has no energy per distance,
+    but it has a 0/1 stuck indicator): Spearman's rho with it, or its Sobol' total index; None where the
+    indicator is the same in every run."""
+    stuck = metric_values(columns, "stuck")
+    if design == "sobol":
+        indices = sobol_indices(values, stuck, seed)
+        return {k.key: None if indices is None else indices["ST"][j] for j, k in enumerate(keys)}
+    return {k.key: spearman(values[:, j], stuck)[0] for j, k in enumerate(keys)}

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import itertools
+import math
 import re
 
 import numpy as np
 
 from ..errors import suggest
-from .campaign import base_config, check_runs, resolve_keys, run_study
+from .campaign import base_config, check_arguments, check_run_count, check_runs, resolve_keys, run_study
 from .keys import StudyKey, UsageProblem, vary_items
 from .results import METRICS, StudyTable, column_title
 
@@ -16,6 +17,9 @@ __all__ = ["sweep", "parse_range", "PLOT_METRICS", "NUMERIC_METRICS"]
 
 PLOT_METRICS = ("energy_per_distance", "mean_slip", "max_sinkage", "distance")
 """The metrics plotted when none are chosen."""
+
+GRID_VALUES_LIMIT = 10_000_000
+"""The most values of one key (a study's run limit, ``max_runs``, caps the whole grid)."""
 
 NUMERIC_METRICS = tuple(name for name, unit in METRICS.items() if unit is not None)
 
@@ -41,6 +45,9 @@ def _grid(key: StudyKey, start: float, stop: float, count: int, spec, option: st
     where = f"{option} {key.key}"
     if count < 1:
         raise UsageProblem(f"{where}: COUNT {count!r} must be a positive whole number of values", option=option)
+    if count > GRID_VALUES_LIMIT:   # before linspace allocates them (10^9 values: 8 GB)
+        raise UsageProblem(f"{where}: COUNT {count} is more values than a study can run (at most "
+                           f"{GRID_VALUES_LIMIT} on one key)", option=option)
     if count == 1 and start != stop:
         raise UsageProblem(f"{where}: COUNT 1 with START != STOP; give COUNT >= 2 for a range, or START = STOP",
                            option=option)
@@ -92,13 +99,37 @@ def _values_of(key: StudyKey, spec) -> list[float]:
         return parse_choices(key, spec)
     if isinstance(spec, str):
         return parse_range(key, spec)
-    if isinstance(spec, tuple) and len(spec) == 3 and isinstance(spec[2], int) and not isinstance(spec[2], bool):
-        start, stop = (key.to_si(v) if isinstance(v, str) else float(v) for v in spec[:2])
-        return _grid(key, start, stop, spec[2], spec)
-    values = [key.to_si(v) if isinstance(v, str) else float(v) for v in spec]  # explicit values (SI if numbers)
+    if isinstance(spec, tuple):
+        # (start, stop, count): a count is a whole number (a Python or numpy integer), never a float or a bool,
+        # which would be taken for a third value ((600.0, 800.0, 3.0) is not the masses 600, 800 and 3 kg)
+        count = spec[2] if len(spec) == 3 else None
+        if len(spec) != 3 or isinstance(count, (bool, np.bool_)) or not isinstance(count, (int, np.integer)):
+            what = f"a tuple of {len(spec)}" if len(spec) != 3 else f"COUNT {count!r} ({type(count).__name__})"
+            raise UsageProblem(f"--vary {key.key}: {what}; a tuple is (START, STOP, COUNT) with COUNT a whole "
+                               "number (an int), e.g. (0.6, 1.2, 4); give explicit values as a list")
+        start, stop = (_number(key, v) for v in spec[:2])
+        return _grid(key, start, stop, int(count), spec)
+    if not isinstance(spec, (list, np.ndarray)):
+        raise UsageProblem(f"--vary {key.key}: {spec!r} ({type(spec).__name__}) is not a range; give "
+                           "\"START:STOP:COUNT\", a tuple (START, STOP, COUNT) or a list of values")
+    values = [_number(key, v) for v in spec]  # explicit values (SI if numbers)
     if not values:
         raise UsageProblem(f"--vary {key.key}: no values")
     return values
+
+
+def _number(key: StudyKey, value) -> float:
+    """A value of a key given in the API: a string with its unit, or a finite number in the key's SI unit."""
+    if isinstance(value, str):
+        return key.to_si(value)
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            or not np.isfinite(value):
+        raise UsageProblem(f"--vary {key.key}: {value!r} is not a value; give a finite number in "
+                           f"{key.unit or 'its unit'} or a string with its unit")
+    number = float(value)
+    if key.integer and number != round(number):
+        raise UsageProblem(f"--vary {key.key} = {value!r}: the key is a whole number (a count)")
+    return number
 
 
 def check_metrics(metrics, option: str = "--metric") -> list[str]:
@@ -114,7 +145,7 @@ def check_metrics(metrics, option: str = "--metric") -> list[str]:
 
 def sweep(scenario: str = "apollo15-traverse", vary=(), *, overrides=(), out=None, metrics=PLOT_METRICS,
           workers: int | None = None, scheduler=None, chunk_size: int | None = None, progress=None,
-          plots: bool = True) -> StudyTable:
+          plots: bool = True, max_runs: int | None = None) -> StudyTable:
     """Run a scenario over the full grid of one or more config keys.
 
     Parameters
@@ -138,12 +169,19 @@ def sweep(scenario: str = "apollo15-traverse", vary=(), *, overrides=(), out=Non
         ``progress(done, total)`` is called as chunks complete.
     plots : bool
         Draw the PNG plots (with ``out``).
+    max_runs : int, optional
+        The most runs the study may have (default :data:`terramech.study.campaign.MAX_RUNS`); a
+        larger grid is refused before anything is validated, with its size.
 
     Returns
     -------
     StudyTable
         Column title -> values (``pandas.DataFrame(table)``); ``.summary`` is ``summary.json``.
     """
+    check_arguments(scenario=scenario, overrides=overrides, out=out, workers=workers, chunk_size=chunk_size,
+                    progress=progress, plots=plots, max_runs=max_runs)
+    if isinstance(metrics, str) or not all(isinstance(m, str) for m in metrics):
+        raise UsageProblem(f"metrics = {metrics!r}: expected a list of metric names", option="metrics")
     config, base_toml, label = base_config(scenario, overrides)
     items = _vary_items(vary)
     if not items:
@@ -151,12 +189,13 @@ def sweep(scenario: str = "apollo15-traverse", vary=(), *, overrides=(), out=Non
     metrics = check_metrics(list(metrics))
     keys = resolve_keys([k for k, _ in items], config)
     axes = [_values_of(key, spec) for key, (_, spec) in zip(keys, items)]
+    check_run_count(math.prod(len(a) for a in axes), config, max_runs)
     grid = [list(p) for p in itertools.product(*axes)]
 
     def describe(i):
         return "point " + str(i) + " (" + ", ".join(f"{k.key} = {k.format(v)}" for k, v in zip(keys, grid[i])) + ")"
 
-    overrides_list = check_runs(base_toml, keys, grid, describe)
+    overrides_list = check_runs(base_toml, keys, grid, describe, progress=progress)
     summary = {"keys": [{"key": k.key, "unit": k.unit, "column": k.column, "values": [k.cell(x) for x in v],
                          "spec": s if isinstance(s, str) else None}
                         for k, v, (_, s) in zip(keys, axes, items)],
