@@ -59,6 +59,19 @@ CORPUS = [
     # -- gradeability
     (["gradeability", "--soil-zone", "7"], 2, "--soil-zone '7'"),
     (["gradeability", "--set", "rover.mas=1"], 2, "did you mean 'mass'?"),
+    # -- route (more in test_route_study.py)
+    (["route", "south-pole-route", "--samples", "0", "--seed", "1", "--out", "{tmp}/o"], 2,
+     "--samples '0': expected a positive whole number"),
+    (["route", "south-pole-route", "--samples", "2", "--seed", "x", "--out", "{tmp}/o"], 2,
+     "--seed 'x': expected a whole number >= 0"),
+    (["route", "south-pole-route", "--samples", "2", "--seed", "1", "--route", "{tmp}/nowhere.geojson", "--out",
+      "{tmp}/o"], 2, "nowhere.geojson: no such file"),
+    (["route", "apollo15-traverse", "--samples", "2", "--seed", "1", "--out", "{tmp}/o"], 2,
+     "[terrain] has no site map"),
+    # -- site
+    (["site", "nonsense"], 2, "invalid choice: 'nonsense'"),
+    (["site", "synth", "--size", "100", "--spacing", "1 m", "--seed", "1", "--out", "{tmp}/s"], 2,
+     "--size = '100' has no unit"),
     # -- run, wheel, plot, scenarios, soils (more in test_broken_inputs.py)
     (["run", "--set", 'rover.mass="-inf kg"'], 2, "[rover] mass"),
     (["wheel", "--load", "1e300 N"], 2, "--load '1e300 N'"),
@@ -94,7 +107,8 @@ def test_hostile_command_line(capsys, tmp_path, monkeypatch, argv, status, fragm
     assert code == status, err
     assert out == "" and "Traceback" not in err
     assert err.count("\n") == 1 and err.endswith("\n"), err
-    assert err.startswith((f"terramech {argv[0]}: error: ", "terramech: error: unrecognized")), err
+    assert err.startswith((f"terramech {argv[0]}: error: ", f"terramech {' '.join(argv[:2])}: error: ",
+                           "terramech: error: unrecognized")), err
     assert fragment in err, err
     assert listing(tmp_path) == before   # nothing written, no lock file or empty directory left
 
