@@ -230,11 +230,11 @@ HOOKS = textwrap.dedent("""
         config.load_scenario = load_scenario
     elif PHASE == "pool running":    # as the first chunk of a pool comes back
         real_pool = execution._run_pool
-        def run_pool(chunks, base, overrides, workers, store, results):
+        def run_pool(chunks, base, overrides, workers, store, results, *task):
             def stored(*args):
                 store(*args)
                 fire()
-            return real_pool(chunks, base, overrides, workers, stored, results)
+            return real_pool(chunks, base, overrides, workers, stored, results, *task)
         execution._run_pool = run_pool
     elif PHASE == "writing":         # as runs.csv is formatted
         real_csv = study_results.csv_text
@@ -284,12 +284,12 @@ KILL_SELF = textwrap.dedent("""
     import os, signal, sys
     import terramech.study.execution as execution
     real_pool = execution._run_pool
-    def run_pool(chunks, base, overrides, workers, store, results):
+    def run_pool(chunks, base, overrides, workers, store, results, *task):
         def stored(*args):
             store(*args)
             print("chunk", flush=True)
             os.kill(os.getpid(), signal.SIGKILL)   # the study's process dies; it cannot stop its pool
-        return real_pool(chunks, base, overrides, workers, stored, results)
+        return real_pool(chunks, base, overrides, workers, stored, results, *task)
     execution._run_pool = run_pool
     from terramech.cli import main
     sys.exit(main(sys.argv[1:]))
