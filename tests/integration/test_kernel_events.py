@@ -281,12 +281,12 @@ def test_the_stuck_test_counts_only_spinning_driven_wheels():
         ch = np.zeros((4, k.N_CH))
         ch[:, k.C_REGIME] = regimes
         got = add_sums(0, 0.01, wp, np.zeros((1, 4)), np.zeros((1, 4, k.N_AW)), ch)
-        assert got == (spinning, True), regimes            # wheels 0, 1 (rear axle) driven, 2, 3 not
+        assert (got[0], got[2]) == (spinning, True), regimes     # wheels 0, 1 (rear axle) driven, 2, 3 not
     undriven = wp.copy()
     undriven[:, :, k.W_STALL] = 0.0
     ch = np.zeros((4, k.N_CH))
     ch[:, k.C_REGIME] = spin
-    assert add_sums(0, 0.01, undriven, np.zeros((1, 4)), np.zeros((1, 4, k.N_AW)), ch)[1] is False
+    assert add_sums(0, 0.01, undriven, np.zeros((1, 4)), np.zeros((1, 4, k.N_AW)), ch)[2] is False
 
 
 def test_a_run_completes_at_the_first_step_that_reaches_the_end():

@@ -19,7 +19,8 @@ from ..errors import TerramechError
 __all__ = ["main", "ArgumentParser", "UsageError"]
 
 # Subcommand modules, in the order ``terramech --help`` lists them.
-SUBCOMMANDS = ("run", "plot", "sweep", "montecarlo", "scenarios", "wheel", "soils", "rig", "gradeability")
+SUBCOMMANDS = ("run", "plot", "sweep", "montecarlo", "scenarios", "wheel", "soils", "rig", "gradeability", "route",
+               "site")
 
 
 class UsageError(Exception):
@@ -34,7 +35,7 @@ class ArgumentParser(argparse.ArgumentParser):
 
 
 def build_parser() -> ArgumentParser:
-    from .. import __version__
+    from .._version import __version__
 
     parser = ArgumentParser(
         prog="terramech",

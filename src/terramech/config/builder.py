@@ -55,13 +55,18 @@ def build(config: ScenarioConfig, label: str = "config"):
                                            axles=tuple(axles), gravity=r.gravity, name=r.name)) \
         if len(axles) == len(r.axles) else None
     zones = []
-    for i, z in enumerate(config.terrain.soil):
+    for i, z in enumerate(config.terrain.soil or []):
         soil = attempt(f"terrain.soil.{i}", lambda: SoilParameter(**z.soil_values()))
         if soil is not None:
             zones.append(SoilZone(start=z.start, soil=soil))
-    distance, elevation = config.terrain.points()
-    terrain = attempt("terrain", lambda: Terrain(distance, elevation, zones)) \
-        if len(zones) == len(config.terrain.soil) else None
+    if config.terrain.site is not None:
+        from ..maps.scenario import terrain_of
+
+        terrain = attempt("terrain", lambda: terrain_of(config.terrain))
+    else:
+        distance, elevation = config.terrain.points()
+        terrain = attempt("terrain", lambda: Terrain(distance, elevation, zones)) \
+            if len(zones) == len(config.terrain.soil) else None
     c = config.controller
     controller = attempt("controller", lambda: Controller(kp=c.kp, ki=c.ki, hold_speed=c.hold_speed))
     if c.speed_profile is not None:

@@ -34,8 +34,8 @@ S_TAN_PHI, S_TAN_RUPTURE, S_TAN_PASSIVE = range(12, 15)
 N_SOIL = 15
 # --- rover state SS[b, :]
 X, V, INTEGRAL, LONGITUDINAL, STOP_INDEX, STOP_TIMER, STUCK_FOR, STEP, ACTIVE, TERMINATION, DURATION, \
-    STUCK_POSITION, ELEVATION0, STATUS, ACTIVE_STEPS, CAPPED, STATUS_STEP, ITERATIONS = range(18)
-N_SS = 18
+    STUCK_POSITION, ELEVATION0, STATUS, ACTIVE_STEPS, CAPPED, STATUS_STEP, ITERATIONS, STALLED_FOR = range(19)
+N_SS = 19
 # --- per-wheel running sums AW[b, w, :]
 E_BATTERY, E_MOTOR, E_SLIP, E_COMPACTION, E_BULLDOZING, E_ROLLING, E_BRAKE, SLIP_SUM, OVERLOADED, MAX_SINKAGE, \
     MOTOR_LIMITED, DRIVEN_STEPS, REG_ROLL, REG_STALL, REG_SLIP, REG_SPIN, WR_ENTRY = range(17)
@@ -66,8 +66,8 @@ REC_ROVER = ("time", "position", "elevation", "speed", "target_speed", "slope", 
 REC_WHEEL = ("normal_load", "sinkage", "slip", "tractive_force", "resistance", "motor_torque", "brake_torque",
              "angular_speed", "regime")
 
-TERM_TIME_LIMIT, TERM_COMPLETED, TERM_STUCK, TERM_FAILED = 0, 1, 2, 3
-TERMINATIONS = ("time_limit", "completed", "stuck", "failed")
+TERM_TIME_LIMIT, TERM_COMPLETED, TERM_STUCK, TERM_FAILED, TERM_STALLED = 0, 1, 2, 3, 4
+TERMINATIONS = ("time_limit", "completed", "stuck", "failed", "stalled")
 STATUS_QUANTITY = {1: "speed", 2: "angular_speed", 3: "position", 4: "normal_load", 5: "sinkage",
                    6: "energy"}
 ROLL, STALL, SLIP, SPIN = 0, 1, 2, 3

@@ -5,7 +5,7 @@ end) with the wheel law it is given (see :mod:`terramech.kernel.step`).  Its pha
 are functions of their own: :func:`status` (a non-finite state is a failure),
 :func:`commit` (the step's state becomes the rover's), :func:`add_sums` (energies,
 regimes and the per-wheel sums of the summary), :func:`record_row` and
-:func:`check_events` (completed, stuck).
+:func:`check_events` (completed, stuck, stalled).
 """
 
 from __future__ import annotations
@@ -62,10 +62,13 @@ def commit(b, k, dt, ss, cr):
 def add_sums(b, dt, wp, omega, aw, ch):
     """The step's wheel rates and entry angles, and its energies and counts added to the sums of rover b.
 
-    Returns whether every driven wheel spins, and whether the rover has a driven wheel
-    (the stuck test needs both: a rover without a driven wheel is never stuck).
+    Returns whether every driven wheel spins; whether it is stalled (no driven wheel
+    propels, and those in regime stall are at their motor's limit: it cannot start); and
+    whether the rover has a driven wheel (the stuck and stalled tests need one: a rover
+    without a driven wheel is never stuck nor stalled).
     """
     spinning = True
+    stalled = True
     any_driven = False
     for w in range(ch.shape[0]):
         omega[b, w] = ch[w, L.C_OMEGA]
@@ -89,7 +92,9 @@ def add_sums(b, dt, wp, omega, aw, ch):
             aw[b, w, L.MOTOR_LIMITED] += ch[w, L.C_MOTOR_LIMITED]
             if regime != L.SPIN:
                 spinning = False
-    return spinning, any_driven
+            if regime != L.SPIN and (regime != L.STALL or ch[w, L.C_MOTOR_LIMITED] == 0.0):
+                stalled = False
+    return spinning, stalled, any_driven
 
 
 @jit
@@ -118,18 +123,25 @@ def record_row(b, row, rp, tdist, telev, ss, aw, ch, cr, rr, rw):
 
 
 @inlined
-def check_events(b, dt, rp, ss, spinning, any_driven):
-    """The run's end after a step: at the end of the path (completed), or stuck for ``stuck_time``."""
+def check_events(b, dt, rp, ss, spinning, stalled, any_driven):
+    """The run's end after a step: at the end of the path (completed), or stuck or stalled for ``stuck_time``."""
     if any_driven and spinning and abs(ss[b, L.V]) < rp[b, L.STUCK_SPEED]:
         ss[b, L.STUCK_FOR] += dt
     else:
         ss[b, L.STUCK_FOR] = 0.0
+    if any_driven and stalled and not spinning and abs(ss[b, L.V]) < rp[b, L.STUCK_SPEED]:
+        ss[b, L.STALLED_FOR] += dt
+    else:
+        ss[b, L.STALLED_FOR] = 0.0
     if ss[b, L.X] >= rp[b, L.END]:
         ss[b, L.TERMINATION] = L.TERM_COMPLETED
         ss[b, L.ACTIVE] = 0.0
     elif ss[b, L.STUCK_FOR] >= rp[b, L.STUCK_TIME] - 1e-9:
         ss[b, L.TERMINATION] = L.TERM_STUCK
         ss[b, L.STUCK_POSITION] = ss[b, L.X]
+        ss[b, L.ACTIVE] = 0.0
+    elif ss[b, L.STALLED_FOR] >= rp[b, L.STUCK_TIME] - 1e-9:
+        ss[b, L.TERMINATION] = L.TERM_STALLED
         ss[b, L.ACTIVE] = 0.0
 
 
@@ -167,11 +179,11 @@ def run_rover(at_step_start, linearised, forces, b, k_end, rp, ap, wp, tdist, te
             ss[b, L.TERMINATION] = L.TERM_FAILED
             break
         commit(b, k, dt, ss, cr)
-        spinning, any_driven = add_sums(b, dt, wp, omega, aw, ch)
+        spinning, stalled, any_driven = add_sums(b, dt, wp, omega, aw, ch)
         if record and k % every == 0 and k // every < rr.shape[1]:
             record_row(b, k // every, rp, tdist, telev, ss, aw, ch, cr, rr, rw)
         k += 1
         ss[b, L.STEP] = k
-        check_events(b, dt, rp, ss, spinning, any_driven)
+        check_events(b, dt, rp, ss, spinning, stalled, any_driven)
     if k >= last:
         ss[b, L.ACTIVE] = 0.0

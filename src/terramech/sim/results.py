@@ -113,9 +113,14 @@ def timeseries_csv(result, index: int = 0) -> str:
     return buffer.getvalue()
 
 
-def write_run(out: Path, summary: dict, result, config_toml: str, *, index: int = 0, plots: bool = True,
+def write_run(out: Path, summary: dict, result, config_toml: str, *, index: int = 0, figures=None,
               scenario_name: str = "") -> tuple[Path, list[str]]:
     """Write one rover's results to ``out`` atomically; returns (out, notes).
+
+    ``figures``, if given, is called with the directory being written (``config.toml``
+    and ``timeseries.csv`` already in it, ``summary.json`` not yet) to add the run's
+    figures; it returns notes (such as plots skipped) that are passed on.  The results
+    writer draws nothing itself.
 
     The files go into a hidden sibling ``.NAME.partial-XXXX`` that is renamed to ``out``
     once complete.  The rename happens under a lock on the parent directory, so several
@@ -124,7 +129,7 @@ def write_run(out: Path, summary: dict, result, config_toml: str, *, index: int 
     during the rename and the clean-up, so an interrupt leaves the earlier result or
     the new one, nothing in between and no hidden directory.
     """
-    from .. import __version__
+    from .._version import __version__
     from ..errors import ResultError
 
     if str(out) == "" or Path(out).name in ("", ".", ".."):
@@ -141,18 +146,15 @@ def write_run(out: Path, summary: dict, result, config_toml: str, *, index: int 
         with _signals_held():  # a signal right after mkdtemp is delivered inside the try: tmp is removed
             tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
         tmp.chmod(0o777 & ~umask)  # mkdtemp makes it private; the result is an ordinary directory
+        table = timeseries_csv(result, index)
+        # the row count, so that a timeseries cut at a line end (half its rows) is not taken for the whole
         document = {**summary, "scenario": scenario_name, "terramech_version": __version__,
-                    "wheels": list(result.wheel_names), "references": REFERENCES}
+                    "wheels": list(result.wheel_names), "references": REFERENCES,
+                    "timeseries_rows": max(0, table.count("\n") - 1)}
         (tmp / "config.toml").write_text(config_toml, encoding="utf-8")
-        (tmp / "timeseries.csv").write_text(timeseries_csv(result, index), encoding="utf-8")
-        if plots:
-            try:
-                from .plots import plot_dashboard, plot_profile
-
-                plot_dashboard(result, index, tmp / "dashboard.png")
-                plot_profile(result, index, tmp / "profile.png", terrain=result.terrain)
-            except ImportError:
-                notes.append('plots skipped: matplotlib is not installed (pip install "terramech[plot]")')
+        (tmp / "timeseries.csv").write_text(table, encoding="utf-8")
+        if figures is not None:
+            notes += figures(tmp)
         # summary.json last: its presence marks a complete directory
         (tmp / "summary.json").write_text(json.dumps(document, indent=2, allow_nan=False) + "\n",
                                           encoding="utf-8")
@@ -361,6 +363,9 @@ def load_result(path) -> RunResult:
     """
     from ..errors import ResultError
 
+    if not isinstance(path, (str, os.PathLike)):
+        raise ResultError(f"load_result: path = {path!r} ({type(path).__name__}): expected a results directory "
+                          "path", path=None)
     path = Path(path)
     if _HIDDEN_LEFTOVER.match(path.name):
         kind = "an unfinished run's" if ".partial-" in path.name else "a replaced result's"
@@ -379,6 +384,12 @@ def load_result(path) -> RunResult:
     except tomllib.TOMLDecodeError as error:
         raise ResultError(f"{config_file}: damaged, not valid TOML: {error}", path=config_file) from None
     timeseries, units = _read_timeseries(path / "timeseries.csv")
+    rows = len(timeseries["time"])
+    expected = summary.get("timeseries_rows")   # absent in results written before it was recorded
+    if expected is not None and expected != rows:
+        file = path / "timeseries.csv"
+        raise ResultError(f"{file}: damaged: {rows} rows where summary.json records {expected}; the file is cut "
+                          "short or was edited", path=file)
     return RunResult(path=path, summary=summary, config=config, timeseries=timeseries, units=units)
 
 
@@ -420,6 +431,9 @@ def _read_summary(file: Path) -> dict:
     wrong += [f"{key} (a finite number)" for key in _NUMBER_KEYS if not number(summary[key])]
     wrong += [f"{key} (a finite number or null)" for key in ("energy_per_distance", "stuck_position")
               if summary[key] is not None and not number(summary[key])]
+    rows = summary.get("timeseries_rows")
+    if rows is not None and (not isinstance(rows, int) or isinstance(rows, bool) or rows < 1):
+        wrong.append("timeseries_rows (a whole number >= 1)")
     if not (isinstance(summary["safe_load_exceeded"], int) and not isinstance(summary["safe_load_exceeded"], bool)):
         wrong.append("safe_load_exceeded (a whole number)")
     fractions = summary["regime_fraction"]

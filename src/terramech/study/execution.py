@@ -32,6 +32,8 @@ import time
 import tomllib
 from dataclasses import dataclass
 
+from ..errors import TerramechError
+
 __all__ = ["Chunk", "plan_chunks", "execute", "run_chunk", "default_workers", "WorkerLost", "SCHEDULER_ENV"]
 
 SCHEDULER_ENV = "TERRAMECH_SCHEDULER"
@@ -42,7 +44,7 @@ POOL_RESTARTS = 3
 """How many times a local pool whose worker died is started again before the study gives up."""
 
 
-class WorkerLost(RuntimeError):
+class WorkerLost(TerramechError, RuntimeError):
     """Workers kept dying: the study stopped (nothing that looks complete is written)."""
 
 
@@ -133,12 +135,17 @@ def _set_threads(threads: int | None) -> int | None:
     return previous
 
 
-def _init_worker():
+def _init_worker(parent: int | None = None):
     """Pool worker start: Ctrl-C is the parent's to handle (it stops the pool); one numba thread.
 
     A worker starts no processes of its own; its default start method is set to fork so that
     the lock numba's threading layer creates is an unnamed one, and a worker the parent ends
     (Ctrl-C) leaves no named semaphore behind for the resource tracker to warn about.
+
+    A worker writes nothing to the terminal (its stdout goes to the null device), and it ends
+    itself within :data:`ORPHAN_CHECK` seconds once the study's process ``parent`` is gone (killed
+    with SIGKILL, it cannot stop its pool): an orphaned worker would hold the terminal or the
+    pipe the study's output goes to, and a pipeline (``terramech sweep ... | tee log``) would never end.
     """
     import multiprocessing
     import signal
@@ -146,13 +153,57 @@ def _init_worker():
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     multiprocessing.set_start_method("fork", force=True)
     _set_threads(1)
+    _detach_output()
+    if parent is not None:
+        _watch_parent(parent)
+
+
+ORPHAN_CHECK = 0.5
+"""Seconds between a pool worker's checks that the study's process is alive. [s]"""
+
+
+def _detach_output():
+    """Point this process's stdout at the null device (the pipe it inherited stays with the study's process)."""
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, 1)
+        os.close(null)
+    except OSError:
+        pass
+
+
+def _alive(pid: int) -> bool:
+    """Process ``pid`` runs: it exists, is ours, and is not a zombie (dead, not yet reaped by its own parent)."""
+    try:
+        os.kill(pid, 0)
+    except OSError:   # gone, or another user's (the number reused)
+        return False
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as stat:
+            state = stat.read().rpartition(b")")[2].split()[0]
+    except (OSError, IndexError):   # no /proc (not Linux): kill() said it exists
+        return True
+    return state not in (b"Z", b"X")
+
+
+def _watch_parent(parent: int):
+    """A daemon thread that ends this process when process ``parent`` no longer exists."""
+    import threading
+
+    def watch():
+        while True:
+            time.sleep(ORPHAN_CHECK)
+            if not _alive(parent):
+                os._exit(1)
+
+    threading.Thread(target=watch, name="terramech-orphan-check", daemon=True).start()
 
 
 # --------------------------------------------------------------------------- the campaign
 
 
 def execute(base_toml: str, overrides_list, *, workers: int | None = None, scheduler=None,
-            chunk_size: int | None = None, progress=None) -> tuple[list[dict], dict]:
+            chunk_size: int | None = None, progress=None, task=None) -> tuple[list[dict], dict]:
     """Run every run of a study; returns (rows in run order, how it ran).
 
     Parameters
@@ -163,13 +214,18 @@ def execute(base_toml: str, overrides_list, *, workers: int | None = None, sched
         Each run's ``KEY=VALUE`` overrides.
     workers : int, optional
         Local pool size (default: every core, or this process alone for a study of at most
-        :data:`SMALL_STUDY` runs); 1 runs in this process.  Ignored with a scheduler.
+        :data:`SMALL_STUDY` runs); 1 runs in this process.  Ignored with a scheduler given here;
+        given, it wins over ``$TERRAMECH_SCHEDULER``.
     scheduler : str or distributed.Client, optional
-        A Dask scheduler address (``tcp://host:8786``) or client; default ``$TERRAMECH_SCHEDULER``.
+        A Dask scheduler address (``tcp://host:8786``) or client; default ``$TERRAMECH_SCHEDULER``
+        when no ``workers`` are given.  ``info["scheduler_from"]`` says which.
     chunk_size : int, optional
         Runs per chunk (one ``run_batch`` call each); default about four chunks a worker.
     progress : callable, optional
         Called as ``progress(runs_done, runs_total)`` at the start and whenever a chunk completes.
+    task : callable, optional
+        What runs one chunk, ``task(index, base_toml, overrides) -> (index, rows)``, a module-level
+        function (it is pickled to workers); default :func:`run_chunk`.
 
     Returns
     -------
@@ -180,12 +236,14 @@ def execute(base_toml: str, overrides_list, *, workers: int | None = None, sched
         ``restarts`` (times a dead worker's chunks were run again), ``elapsed`` [s].
     """
     overrides_list = [list(o) for o in overrides_list]
+    task = run_chunk if task is None else task
     total = len(overrides_list)
-    scheduler = scheduler if scheduler is not None else (os.environ.get(SCHEDULER_ENV) or None)
+    # the environment's scheduler is a default: workers asked for (--workers 1) run here, not on it
+    scheduler, source = scheduler_of(scheduler, environment=workers is None)
     started = time.perf_counter()
     client, own_client = None, False
     if scheduler is not None:
-        client, own_client = _client(scheduler)
+        client, own_client = _client(scheduler, source)
         workers = max(1, sum(client.nthreads().values()))
         executor = "dask"
         address = client.scheduler.address
@@ -217,12 +275,12 @@ def execute(base_toml: str, overrides_list, *, workers: int | None = None, sched
     restarts = 0
     try:
         if executor == "dask":
-            _run_dask(client, chunks, base_toml, overrides_list, store)
+            _run_dask(client, chunks, base_toml, overrides_list, store, task)
         elif executor == "pool":
-            restarts = _run_pool(chunks, base_toml, overrides_list, min(workers, len(chunks)), store, results)
+            restarts = _run_pool(chunks, base_toml, overrides_list, min(workers, len(chunks)), store, results, task)
         else:
             for chunk in chunks:
-                store(*run_chunk(chunk.index, base_toml, overrides_list[chunk.start:chunk.stop], threads=1))
+                store(*task(chunk.index, base_toml, overrides_list[chunk.start:chunk.stop], threads=1))
     finally:
         if own_client:
             client.close()
@@ -231,7 +289,40 @@ def execute(base_toml: str, overrides_list, *, workers: int | None = None, sched
             "chunks": len(chunks), "restarts": restarts, "elapsed": time.perf_counter() - started}
     if executor == "dask":
         info["scheduler"] = address
+        info["scheduler_from"] = source
     return rows, info
+
+
+def scheduler_of(scheduler, environment: bool = True) -> tuple[object, str | None]:
+    """``(scheduler, where it came from)``: the argument (``"--scheduler"``), ``$TERRAMECH_SCHEDULER`` or none.
+
+    An address is checked here (``tcp://host:port``, ``tls://``, ``inproc://`` or ``host:port``); an empty or
+    malformed one is refused with where it came from, before any client starts (a Dask client given a bad
+    address waits in its teardown for tens of seconds).
+    """
+    from ..errors import TerramechError
+
+    if scheduler is None:
+        text = os.environ.get(SCHEDULER_ENV) if environment else None
+        if text is None or text.strip() == "":
+            return None, None
+        scheduler, source = text, f"${SCHEDULER_ENV}"
+    else:
+        source = "--scheduler"
+    if not isinstance(scheduler, str):
+        if type(scheduler).__name__ == "Client":
+            return scheduler, "client"
+        raise TerramechError(f"scheduler = {scheduler!r} ({type(scheduler).__name__}): expected a Dask scheduler "
+                             "address such as tcp://host:8786 or a distributed.Client")
+    import re
+
+    address = scheduler.strip()
+    unset = f"; unset {SCHEDULER_ENV} to run locally" if source.startswith("$") else ""
+    match = re.fullmatch(r"(?:(tcp|tls|ucx|ws|wss)://)?(\[[0-9a-fA-F:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})", address)
+    if not (match and 0 < int(match.group(3)) < 65536) and not re.fullmatch(r"inproc://\S+", address):
+        raise TerramechError(f"{source} {scheduler!r} is not a Dask scheduler address; expected tcp://HOST:PORT, "
+                             f"e.g. tcp://127.0.0.1:8786{unset}")
+    return address, source
 
 
 def _context():
@@ -248,7 +339,7 @@ def _context():
     return multiprocessing.get_context("spawn")
 
 
-def _run_pool(chunks, base_toml, overrides_list, workers, store, results) -> int:
+def _run_pool(chunks, base_toml, overrides_list, workers, store, results, task=run_chunk) -> int:
     """Run the chunks on a local process pool; a pool broken by a dead worker is started again."""
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
@@ -260,9 +351,9 @@ def _run_pool(chunks, base_toml, overrides_list, workers, store, results) -> int
         if not pending:
             return restarts
         pool = ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=context,
-                                   initializer=_init_worker)
+                                   initializer=_init_worker, initargs=(os.getpid(),))
         try:
-            futures = [pool.submit(run_chunk, c.index, base_toml, overrides_list[c.start:c.stop]) for c in pending]
+            futures = [pool.submit(task, c.index, base_toml, overrides_list[c.start:c.stop]) for c in pending]
             try:
                 for future in as_completed(futures):
                     store(*future.result())
@@ -295,25 +386,47 @@ def _stop(pool):
     pool.shutdown(wait=True, cancel_futures=True)  # the pool, broken now, releases its queues and locks
 
 
-def _client(scheduler):
+CONNECT_TIMEOUT = 10.0
+"""Seconds a study waits to reach a Dask scheduler before it says it cannot. [s]"""
+
+
+def _client(scheduler, source="--scheduler"):
     """A Dask client for an address (ours to close) or the client given (the caller's)."""
+    from ..errors import TerramechError
+
+    where = f"{scheduler} (from {source}{f'; unset {SCHEDULER_ENV} to run locally' if source[:1] == '$' else ''})"
     try:
         from distributed import Client
     except ImportError:
-        from ..errors import TerramechError
-
-        raise TerramechError('a Dask scheduler needs the dask extra: pip install "terramech[dask]"') from None
+        raise TerramechError(f'a Dask scheduler ({where}) needs the dask extra: pip install "terramech[dask]"') \
+            from None
     if isinstance(scheduler, Client):
         return scheduler, False
+    _probe(scheduler, where)
     try:
-        return Client(str(scheduler), set_as_default=False, timeout="20s"), True
+        return Client(str(scheduler), set_as_default=False, timeout=f"{CONNECT_TIMEOUT:g}s"), True
+    except (OSError, TimeoutError, ValueError) as error:
+        raise TerramechError(f"cannot reach the Dask scheduler at {where}: {error}") from None
+
+
+def _probe(address: str, where: str) -> None:
+    """Refuse at once a tcp scheduler nothing listens on (a Dask client would retry, then wait in its teardown)."""
+    import socket
+
+    from ..errors import TerramechError
+
+    host_port = address.split("://", 1)[-1]
+    if address.startswith(("inproc://", "ucx://")) or ":" not in host_port:
+        return
+    host, _, port = host_port.rpartition(":")
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=CONNECT_TIMEOUT):
+            pass
     except OSError as error:
-        from ..errors import TerramechError
-
-        raise TerramechError(f"cannot reach the Dask scheduler at {scheduler}: {error}") from None
+        raise TerramechError(f"cannot reach the Dask scheduler at {where}: {error.strerror or error}") from None
 
 
-def _run_dask(client, chunks, base_toml, overrides_list, store):
+def _run_dask(client, chunks, base_toml, overrides_list, store, task=run_chunk):
     """Run the chunks as Dask tasks; the scheduler runs a lost worker's tasks again elsewhere."""
     import uuid
 
@@ -321,10 +434,16 @@ def _run_dask(client, chunks, base_toml, overrides_list, store):
 
     token = uuid.uuid4().hex[:12]
     base = client.scatter(base_toml, broadcast=True)
-    futures = [client.submit(run_chunk, c.index, base, overrides_list[c.start:c.stop], key=f"terramech-chunk-{token}"
+    futures = [client.submit(task, c.index, base, overrides_list[c.start:c.stop], key=f"terramech-chunk-{token}"
                              f"-{c.index}", pure=False, retries=POOL_RESTARTS) for c in chunks]
     try:
         for future in as_completed(futures, loop=client.loop):
-            store(*future.result())
+            try:
+                result = future.result()
+            except Exception as error:
+                if type(error).__name__ != "KilledWorker":
+                    raise
+                raise WorkerLost(f"Dask workers died running a chunk {POOL_RESTARTS + 1} times ({error})") from None
+            store(*result)
     finally:
         client.cancel(futures)
