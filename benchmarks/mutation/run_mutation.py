@@ -13,7 +13,7 @@ Scopes: one module of terramech.sim (``control``, ``dynamics``, ``simulation``,
 one module of the config package (``config.schema``, ``config.messages``, ``config.checks``,
 ``config.reading``, ``config.writing``, ``config.builder``; ``config`` for all six), one
 module of the CLI (``cli.main`` is its ``__init__``, ``cli.run``, ``cli.wheel``, ...; ``cli``
-for all); ``all`` is every scope.  The numba kernel (sim/kernel.py) is never mutated:
+for all); ``all`` is every scope.  The numba kernel (terramech/kernel/) is never mutated:
 mutmut replaces every function by a trampoline that picks the mutant at call time, and
 compiled @njit code cannot call such a Python function; the kernel is audited by
 hand-planted mutants instead.  sim/batch.py (the kernel's packing) is not reported here
@@ -55,7 +55,7 @@ GROUPS = {"sim": list(SIM_MODULES), "config": [f"config.{m}" for m in CONFIG_MOD
           "cli": [f"cli.{m}" for m in CLI_MODULES]}
 GROUPS["all"] = [*SIM_MODULES, "results", *GROUPS["config"], *GROUPS["cli"]]
 # modules of terramech.sim that are not mutated (see the module docstring)
-NOT_MUTATED = ("terramech.sim.kernel.", "terramech.sim.batch.")
+NOT_MUTATED = ("terramech.kernel.", "terramech.sim.batch.")
 
 
 def mutmut(*args, check=True, capture=False):
