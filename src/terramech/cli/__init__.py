@@ -19,7 +19,8 @@ from ..errors import TerramechError
 __all__ = ["main", "ArgumentParser", "UsageError"]
 
 # Subcommand modules, in the order ``terramech --help`` lists them.
-SUBCOMMANDS = ("run", "plot", "sweep", "montecarlo", "scenarios", "wheel", "soils", "rig", "gradeability")
+SUBCOMMANDS = ("run", "plot", "sweep", "montecarlo", "scenarios", "wheel", "soils", "rig", "gradeability",
+               "calibrate")
 
 
 class UsageError(Exception):
