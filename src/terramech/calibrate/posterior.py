@@ -103,8 +103,8 @@ def posterior(calibration, samples: int = 20000, *, walkers: int | None = None, 
             context.set_forkserver_preload(["terramech.calibrate"])
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
     try:
-        sampler = emcee.EnsembleSampler(walkers, dim, _Split(log_probability, pool, workers), vectorize=True,
-                                        seed=int(seed))
+        sampler = emcee.EnsembleSampler(walkers, dim, _Split(log_probability, pool, workers), vectorize=True)
+        sampler.random_state = np.random.RandomState(int(seed)).get_state()      # its moves' draws, from the seed
         sampler.run_mcmc(start, burn + kept, progress=False)
     finally:
         if pool is not None:

@@ -28,6 +28,9 @@ def register(subparsers):
     parser.add_argument("--vary", action="append", default=[], metavar="KEY=DISTRIBUTION",
                         help='a config key and its distribution, e.g. --vary terrain.soil.0.friction_angle='
                              '"uniform(30 deg, 40 deg)"; repeat for more inputs')
+    parser.add_argument("--vary-from", default=None, metavar="[terrain.soil.K=]POSTERIOR.csv",
+                        help="draw soil (and model) parameters jointly from a calibration's posterior.csv, whole rows "
+                             "with replacement (correlations kept); soil zone 0 unless named")
     parser.add_argument("--design", default="random", metavar="DESIGN",
                         help="random (default), lhs (Latin hypercube) or sobol (Saltelli design, Sobol' indices; "
                              "needs terramech[sobol])")
@@ -50,7 +53,7 @@ def handle(args) -> int:
                              f"{1000 if option == '--samples' else 1}")
     samples = check_count(args.samples, "--samples")
     seed = check_seed(args.seed)
-    if not args.vary:
+    if not args.vary and args.vary_from is None:
         raise UsageError("terramech montecarlo: error: --vary is required: give KEY=DISTRIBUTION, e.g. "
                          '--vary terrain.soil.0.friction_angle="uniform(30 deg, 40 deg)"')
     workers = count_option(args.workers, "--workers")
@@ -61,7 +64,7 @@ def handle(args) -> int:
         status, table = run_guarded("montecarlo", out, lambda: montecarlo(
             args.scenario, args.vary, samples=samples, seed=seed, design=args.design, overrides=args.overrides,
             out=out, metric=args.metric, workers=workers, scheduler=args.scheduler, chunk_size=chunk,
-            progress=progress, plots=not args.no_plots))
+            progress=progress, plots=not args.no_plots, vary_from=args.vary_from))
     finally:
         close()
     if table is None:

@@ -46,17 +46,18 @@ def _check_moduli(keys, option):
                                "depends on n); vary one of them", option=option)
 
 
-def check_runs(base_toml: str, keys, values, describe, option: str = "--vary"):
+def check_runs(base_toml: str, keys, values, describe, option: str = "--vary", overrides_of=None):
     """Every run's overrides, after validating each run's config (before anything runs).
 
-    ``describe(i)`` names run ``i`` in a message (``point 3 (rover.wheel.diameter = 0.2 m)``).
+    ``describe(i)`` names run ``i`` in a message (``point 3 (rover.wheel.diameter = 0.2 m)``);
+    ``overrides_of(point)`` writes a run's overrides (default: each key's own, :func:`point_overrides`).
     """
     from ..config import apply_overrides, build, validate
 
     base = tomllib.loads(base_toml)
     overrides_list = []
     for i, point in enumerate(values):
-        overrides = point_overrides(keys, point)
+        overrides = overrides_of(point) if overrides_of is not None else point_overrides(keys, point)
         try:
             build(validate(apply_overrides(copy.deepcopy(base), overrides, source="study"), "study"), "study")
         except ConfigError as error:

@@ -53,7 +53,8 @@ def _vary_items(vary):
 
 def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, seed: int, design: str = "random",
                overrides=(), out=None, metric: str = "energy_per_distance", workers: int | None = None,
-               scheduler=None, chunk_size: int | None = None, progress=None, plots: bool = True) -> StudyTable:
+               scheduler=None, chunk_size: int | None = None, progress=None, plots: bool = True,
+               vary_from=None) -> StudyTable:
     """Run a scenario over inputs sampled from distributions; the probability of getting stuck and more.
 
     Parameters
@@ -75,6 +76,9 @@ def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, se
         What the sensitivity is of (one of :data:`SENSITIVITY_METRICS`).
     overrides, out, workers, scheduler, chunk_size, progress, plots
         As for :func:`terramech.sweep`.
+    vary_from : str, optional
+        A calibration's ``posterior.csv`` (or ``terrain.soil.K=posterior.csv``): its
+        parameters are drawn jointly, whole rows (:mod:`terramech.study.posterior`).
 
     Returns
     -------
@@ -96,21 +100,30 @@ def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, se
         _check_sobol(samples)
     config, base_toml, label = base_config(scenario, overrides)
     items = _vary_items(vary)
-    if not items:
+    if not items and vary_from is None:
         raise UsageProblem("--vary: give at least one KEY=DISTRIBUTION")
     keys = resolve_keys([k for k, _ in items], config)
     distributions = [parse_distribution(key, spec) for key, (_, spec) in zip(keys, items)]
     keys = [d.key for d in distributions]   # a categorical key holds the choices given, in their order
     values = sample(distributions, samples, seed, design)
+    joint, overrides_of = _posterior(vary_from, config, keys, samples, seed, design)
+    if joint is not None:
+        keys, values = keys + joint[0], np.column_stack([values, joint[1]]) if keys else joint[1]
+        overrides_of = overrides_of(keys)
 
     def describe(i):
         return "sample " + str(i) + " (" + ", ".join(f"{k.key} = {k.format(v)}" for k, v in zip(keys, values[i])) \
             + "); narrow its distribution or bound it with truncnorm(mean, sd, low, high)"
 
-    overrides_list = check_runs(base_toml, keys, values.tolist(), describe)
+    overrides_list = check_runs(base_toml, keys, values.tolist(), describe,
+                                option="--vary-from" if joint is not None else "--vary", overrides_of=overrides_of)
     summary = {"samples": samples, "seed": seed, "design": design,
                "keys": [{"key": k.key, "column": k.column, **d.describe()} for k, d in zip(keys, distributions)],
                "overrides": list(overrides), "sensitivity_metric": metric}
+    if joint is not None:
+        summary["vary_from"] = joint[2]
+        summary["keys"] += [{"key": k.key, "column": k.column, "distribution": "posterior", "unit": k.unit,
+                             "text": joint[2]["file"]} for k in joint[0]]
 
     def analyse(columns):
         return analyse_runs(columns, keys, values, design=design, samples=samples, seed=seed, metric=metric)
@@ -123,6 +136,22 @@ def montecarlo(scenario: str = "apollo15-traverse", vary=(), *, samples: int, se
     return run_study("montecarlo", config.scenario.name, base_toml, keys, values.tolist(), overrides_list,
                      summary=summary, analyse=analyse, plot=plot if plots else None, out=out, workers=workers,
                      scheduler=scheduler, chunk_size=chunk_size, progress=progress)
+
+
+def _posterior(vary_from, config, keys, samples, seed, design):
+    """``((keys, values, description), overrides_of)`` of ``--vary-from``, or ``(None, None)``."""
+    if vary_from is None:
+        return None, None
+    from .posterior import posterior_inputs, posterior_overrides
+
+    if design == "sobol":
+        raise UsageProblem("--vary-from: the sobol design needs independent inputs; a posterior's are joint "
+                           "(use --design random or lhs)", option="--vary-from")
+    joint = posterior_inputs(vary_from, config, samples, seed)
+    for key in joint[0]:
+        if any(k.key == key.key for k in keys):
+            raise UsageProblem(f"--vary-from {key.key}: also given with --vary; give it once", option="--vary-from")
+    return joint, posterior_overrides
 
 
 def _check_sobol(samples: int) -> None:

@@ -1,0 +1,1 @@
+"""Measured wheel tests bundled with terramech (see README.md and NOTICE here)."""
