@@ -182,7 +182,11 @@ def initial_scales(problem: Problem) -> dict:
 
 
 def update_scales(problem: Problem, values, rows=None) -> dict:
-    """Each quantity's scatter about the model, beyond the points' own standard deviations (floored)."""
+    """Each quantity's scatter about the model, beyond the points' own standard deviations (floored).
+
+    The root mean square for least squares; 1.4826 times the median absolute residual (the
+    normal distribution's standard deviation, unmoved by outliers) for a robust loss.
+    """
     predicted = problem.predict(values, rows)
     scales = {}
     for q, observed in problem.observed.items():
@@ -190,7 +194,10 @@ def update_scales(problem: Problem, values, rows=None) -> dict:
         if rows is not None:
             observed, std = observed[rows], std[rows]
         residual = np.asarray(predicted[q], dtype=float) - observed
-        excess = float(np.mean(residual ** 2) - np.mean(std ** 2))
+        if problem.loss == "linear":
+            excess = float(np.mean(residual ** 2) - np.mean(std ** 2))
+        else:                           # a robust loss: the scatter by the median, which outliers do not move
+            excess = float((1.4826 * np.median(np.abs(residual))) ** 2 - np.median(std ** 2))
         floor = 1e-9 * (float(np.sqrt(np.mean(observed ** 2))) or 1.0)   # noise-free data: weights stay finite
         scales[q] = math.sqrt(max(excess, floor ** 2))
     return scales

@@ -28,7 +28,7 @@ import numpy as np
 from ..errors import ParameterError, suggest
 from ..units import to_si
 
-__all__ = ["Measurements", "read_measurements", "QUANTITIES", "MeasurementError"]
+__all__ = ["Measurements", "read_measurements", "QUANTITIES", "MeasurementError", "bundled"]
 
 
 class MeasurementError(ParameterError):
@@ -277,3 +277,16 @@ def _extra_column(raw_cells):
         return np.array([float(c) for c in raw_cells])
     except ValueError:
         return list(raw_cells)
+
+
+def bundled(name: str):
+    """The path of a measurement file shipped with terramech (``"cmu-smooth-wheel-sand"``; see its README)."""
+    from importlib import resources
+
+    path = resources.files("terramech.data.experiments").joinpath(f"{name}.csv")
+    if not path.is_file():
+        known = sorted(p.name[:-4] for p in resources.files("terramech.data.experiments").iterdir()
+                       if p.name.endswith(".csv"))
+        raise MeasurementError(f"no bundled measurements named {name!r}{suggest(name, known) or ''}; "
+                               f"bundled: {', '.join(known)}", field="name", value=name)
+    return str(path)
