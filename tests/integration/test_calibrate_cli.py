@@ -160,8 +160,8 @@ def test_a_posterior_is_sampled_and_a_study_draws_it_jointly(tmp_path, capsys):
     draws = rng.multivariate_normal([400.0, 0.6], [[40.0 ** 2, 0.8 * 40.0 * 0.02], [0.8 * 40.0 * 0.02, 0.02 ** 2]],
                                     size=4000)
     path = tmp_path / "posterior.csv"
-    path.write_text("cohesion [Pa],friction_angle [rad]\n" + "\n".join(f"{float(a)!r},{float(b)!r}" for a, b in draws) + "\n",
-                    encoding="utf-8")
+    rows = "\n".join(f"{float(a)!r},{float(b)!r}" for a, b in draws)
+    path.write_text("cohesion [Pa],friction_angle [rad]\n" + rows + "\n", encoding="utf-8")
     table = tm.montecarlo("apollo15-traverse", [], samples=400, seed=3, vary_from=str(path), workers=1,
                           overrides=['simulation.time_limit="0.05 s"'], plots=False)
     c = np.array(table["terrain.soil.0.cohesion [Pa]"])

@@ -1,8 +1,9 @@
 """The reported 95 % intervals hold the true value about 95 % of the time: 100 seeded noisy repetitions.
 
 The plate and shear fits are the fair and fast test of the intervals: the interval code
-(Jacobian, covariance, Student's t) is the one every fit uses, model-independent, and these two models are nonlinear in their
-parameters (n in z^n, K in exp(-j / K)) as the wheel models are, at a few milliseconds a
+(Jacobian, covariance, Student's t) is the one every fit uses, model-independent, and these
+two models are nonlinear in their parameters (n in z^n, K in exp(-j / K)) as the wheel
+models are, at a few milliseconds a
 fit instead of seconds.  With 100 repetitions the count of hits of a true 95 % interval is
 binomial(100, 0.95): 90 to 99 holds it with probability 0.98.
 """
@@ -10,10 +11,9 @@ binomial(100, 0.95): 90 to 99 holds it with probability 0.98.
 from __future__ import annotations
 
 import numpy as np
+from calibrate_data import PLATE, SHEAR, csv_text, plate_columns, shear_columns
 
 from terramech import calibrate as cal
-
-from calibrate_data import PLATE, SHEAR, csv_text, plate_columns, shear_columns
 
 REPETITIONS = 100
 

@@ -6,12 +6,11 @@ import math
 
 import numpy as np
 import pytest
+from calibrate_data import PLATE, SHEAR, csv_text, plate_columns, shear_columns
 from numpy.testing import assert_allclose
 
 import terramech as tm
 from terramech import calibrate as cal
-
-from calibrate_data import PLATE, SHEAR, csv_text, plate_columns, shear_columns
 
 WHEEL = {"diameter": 0.3, "width": 0.1}
 # a hand-picked sand for the wheel tests: n = 1.1, k_c = 900 N/m^2.1, k_phi = 1.5e6 N/m^3.1, c = 500 Pa,

@@ -12,12 +12,12 @@ with units in the header (:func:`read_measurements`).  The method is in
 (``pip install "terramech[bayes]"``).
 """
 
-from .measurements import MeasurementError, Measurements, bundled, read_measurements
 from .fit_plate import plate
-from .posterior import posterior
-from .result import Calibration
 from .fit_shear import shear
 from .fit_wheel import wheel
+from .measurements import MeasurementError, Measurements, bundled, read_measurements
+from .posterior import posterior
+from .result import Calibration
 
-__all__ = ["Calibration", "MeasurementError", "Measurements", "bundled", "plate", "posterior", "read_measurements", "shear",
-           "wheel"]
+__all__ = ["Calibration", "MeasurementError", "Measurements", "bundled", "plate", "posterior", "read_measurements",
+           "shear", "wheel"]

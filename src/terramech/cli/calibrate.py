@@ -167,7 +167,8 @@ def _soil(args):
 
 
 def _wheel(args) -> dict:
-    values = {"diameter": to_si(args.diameter, "m", field="--diameter"), "width": to_si(args.width, "m", field="--width"),
+    values = {"diameter": to_si(args.diameter, "m", field="--diameter"),
+              "width": to_si(args.width, "m", field="--width"),
               "grouser_count": _whole(args.grousers, "--grousers"),
               "grouser_height": to_si(args.grouser_height, "m", field="--grouser-height"),
               "rolling_coefficient": to_si(args.rolling_coefficient, "", field="--rolling-coefficient")}
