@@ -997,7 +997,8 @@ FIGURES = ("run-dashboard.png", "run-profile.png", "slope-climb-dashboard.png", 
            "study-sweep-energy_per_distance.png", "study-sweep-mean_slip.png", "study-sweep-heatmap.png",
            "study-montecarlo-histograms.png", "study-montecarlo-sensitivity.png",    # docs/generators_study.py
            "wong-reece-lrv.png",                                                    # docs/generators_wong_reece.py
-           "validation-dp-slip.png")                                    # examples/validation_report.py
+           "validation-dp-slip.png",                                    # examples/validation_report.py
+           "validation-cmu-smooth-wheel.png")                           # examples/validation_measured.py
 
 
 # --------------------------------------------------------------------------- pages

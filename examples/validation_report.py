@@ -1,4 +1,4 @@
-"""Both wheel models against the Apollo record: writes docs/validation.md and its figure.
+"""Both wheel models against the Apollo record and a measured wheel: writes docs/validation.md and its figures.
 
     python examples/validation_report.py            compute; write docs/validation.md and its figure
     python examples/validation_report.py --check    compute and compare with the page; exit 1 if a figure drifted
@@ -26,8 +26,12 @@ if str(ROOT / "src") not in sys.path:
 import terramech as tm  # noqa: E402
 from terramech.models import WheelModel  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import validation_measured as measured  # noqa: E402
+
 PAGE = ROOT / "docs" / "validation.md"
 FIGURE = ROOT / "docs" / "img" / "validation-dp-slip.png"
+MEASURED_FIGURE = ROOT / "docs" / "img" / "validation-cmu-smooth-wheel.png"
 
 MASS, GRAVITY = 697.0, 1.62                      # Apollo 15 gross mass [kg], lunar gravity [m/s^2]
 LOAD = MASS * GRAVITY / 4.0                      # one wheel at rest on level ground [N]
@@ -176,7 +180,7 @@ def _table(w, figures: dict, part: str, headers: list[str], cells) -> None:
     w("")
 
 
-def render(figures: dict) -> str:
+def render(figures: dict, measured_figures: dict | None = None) -> str:
     out = []
     w = out.append
     w("# Validation: both wheel models against the Apollo record\n")
@@ -298,6 +302,8 @@ def render(figures: dict) -> str:
       "drive, rolling-friction and efficiency values; the record's own figures (a crew's slope estimate, a gross "
       "battery figure that includes the radio and TV) are coarse. The paper's model is pessimistic mainly "
       "through its bulldozing term ([model.md](model.md#known-limits-of-the-papers-model)).\n")
+    if measured_figures is not None:
+        out.append(measured.render(measured_figures))
     return "\n".join(out).rstrip("\n") + "\n"
 
 
@@ -347,9 +353,12 @@ def main(argv=None) -> int:
     parser.add_argument("--check", action="store_true", help="compare with docs/validation.md; exit 1 on drift")
     parser.add_argument("--print", action="store_true", help="print the page instead of writing it")
     parser.add_argument("--figure", type=Path, default=FIGURE, help="where to draw the figure")
+    parser.add_argument("--measured-figure", type=Path, default=MEASURED_FIGURE,
+                        help="where to draw the measured smooth wheel's figure")
     args = parser.parse_args(argv)
     figures = compute()
-    text = render(figures)
+    measured_figures = measured.compute()
+    text = render(figures, measured_figures)
     if args.print:
         print(text, end="")
         return 0
@@ -362,10 +371,12 @@ def main(argv=None) -> int:
                   "run python examples/validation_report.py")
             return 1
         draw(figures, args.figure)
+        measured.draw(measured_figures, args.measured_figure)
         return 0
     PAGE.write_text(text, encoding="utf-8")
     draw(figures, args.figure)
-    print(f"wrote {PAGE.relative_to(ROOT)} and {args.figure}")
+    measured.draw(measured_figures, args.measured_figure)
+    print(f"wrote {PAGE.relative_to(ROOT)}, {args.figure} and {args.measured_figure}")
     return 0
 
 

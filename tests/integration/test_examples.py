@@ -29,10 +29,11 @@ def test_the_validation_report_matches_its_page(tmp_path, capsys):
     spec = importlib.util.spec_from_file_location("validation_report", EXAMPLES / "validation_report.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    figure = tmp_path / "validation.png"
-    status = module.main(["--check", "--figure", str(figure)])
+    figure, measured = tmp_path / "validation.png", tmp_path / "measured.png"
+    status = module.main(["--check", "--figure", str(figure), "--measured-figure", str(measured)])
     assert status == 0, capsys.readouterr().out
     assert figure.stat().st_size > 10_000                       # drawn headless (Agg)
+    assert measured.stat().st_size > 10_000
 
 
 def test_the_validation_check_catches_a_drifted_number():

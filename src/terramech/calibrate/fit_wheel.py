@@ -62,7 +62,7 @@ def _soil(soil):
 
 
 def wheel(data, *, model="white-paper", free, soil="lunar-white-paper", wheel, options=None, quantities=None,
-          bounds=None, loss="linear", starts=8, seed=0, workers=None, bootstrap=0, holdout=None):
+          bounds=None, loss="linear", starts=8, seed=0, workers=None, bootstrap=0, holdout=None, holdout_starts=None):
     """Fit chosen parameters of a wheel model to single-wheel runs.
 
     Parameters
@@ -91,6 +91,8 @@ def wheel(data, *, model="white-paper", free, soil="lunar-white-paper", wheel, o
         sinkage the file has).
     bounds, loss, starts, seed, workers, bootstrap, holdout
         As for :func:`terramech.calibrate.plate`; a bootstrap resamples the runs.
+    holdout_starts : int, optional
+        Starts of each held-out fit (default: ``starts``; 1: from the given values only).
 
     Returns
     -------
@@ -175,6 +177,7 @@ def wheel(data, *, model="white-paper", free, soil="lunar-white-paper", wheel, o
                      free=free, fixed={**fixed, **{k: v for k, v in geometry.items() if k in WHEEL_NAMES}},
                      inputs=("normal_load", "slip"), quantities=quantities, bounds=bounds,
                      start=[start[k] for k in free], loss=loss, starts=starts, seed=seed, workers=workers,
-                     bootstrap=bootstrap, holdout=holdout, base_soil=base, ignored=ignored_columns(m, used, reasons),
+                     bootstrap=bootstrap, holdout=holdout, holdout_starts=holdout_starts, base_soil=base,
+                     ignored=ignored_columns(m, used, reasons),
                      notes=notes, options={"loss": loss, "starts": starts, "seed": seed, "bootstrap": bootstrap,
                                            "wheel": wheel_values, **switches, "soil": base.name})

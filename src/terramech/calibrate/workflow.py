@@ -58,7 +58,7 @@ def _bounds(free, bounds, start):
 
 def calibrate(*, kind, model, predictor, measurements, free, fixed, inputs, quantities, bounds=None, start=None,
               strata=None, loss="linear", starts=8, seed=0, workers=None, bootstrap=0, holdout=None,
-              base_soil=None, ignored=(), notes=(), options=None) -> Calibration:
+              holdout_starts=None, base_soil=None, ignored=(), notes=(), options=None) -> Calibration:
     """Fit ``free`` to ``quantities`` of ``measurements`` with ``predictor``; a :class:`Calibration`."""
     lower, upper, start = _bounds(free, bounds, start)
     problem = engine.Problem(
@@ -76,12 +76,18 @@ def calibrate(*, kind, model, predictor, measurements, free, fixed, inputs, quan
                               quantities=quantities, predictor=predictor, base_soil=base_soil, bootstrap=boot,
                               ignored=ignored, notes=notes, options=options)
     if holdout is not None:
-        calibration.holdout = holdout_fits(problem, measurements, holdout, starts=starts, seed=seed, workers=workers)
+        calibration.holdout = holdout_fits(problem, measurements, holdout, seed=seed, workers=workers,
+                                           starts=starts if holdout_starts is None else holdout_starts)
     return calibration
 
 
 def holdout_fits(problem, measurements, column, *, starts, seed, workers) -> list:
-    """For each group of ``column`` in turn: fit on the other rows (all starts, as the full fit), RMSE on it."""
+    """For each group of ``column`` in turn: fit on the other rows, RMSE on it.
+
+    Each held-out fit searches afresh from the given values and the design (``starts`` of
+    them; 1: the given values only), never from the full fit's optimum, which has seen the
+    held-out rows.
+    """
     labels = measurements.column(column)
     labels = list(labels.tolist() if isinstance(labels, np.ndarray) else labels)
     groups = measurements.groups(column)

@@ -71,6 +71,8 @@ def _common_options(sub, kind) -> None:
     fit.add_argument("--holdout", default=None, metavar="COLUMN",
                      help="fit without each group of this column in turn (a load, a speed) and report the "
                           "held-out RMSE")
+    fit.add_argument("--holdout-starts", default=None, metavar="N",
+                     help="starts of each held-out fit (default: --starts; 1: from the fixed values only)")
     fit.add_argument("--select", action="append", default=[], metavar="COLUMN=VALUE",
                      help="fit only the rows with this value (e.g. \"slip_angle=0 deg\"); repeatable")
     fit.add_argument("--posterior", default=None, metavar="SAMPLES",
@@ -227,8 +229,10 @@ def run_fit(args):
 
         model = wheel_model(args, base=WheelModel())
         quantities = None if args.quantities is None else [q.strip() for q in args.quantities.split(",") if q.strip()]
+        holdout_starts = None if args.holdout_starts is None else _whole(args.holdout_starts, "--holdout-starts", 1)
         result = calibrate.wheel(data, model=model.wheel, free=free, soil=base, wheel=_wheel(args),
-                                 options=_model_options(args), quantities=quantities, **common)
+                                 options=_model_options(args), quantities=quantities, holdout_starts=holdout_starts,
+                                 **common)
     else:
         from ..calibrate.fit_plate import FREE as PLATE
         from ..calibrate.fit_shear import FREE as SHEAR
