@@ -956,6 +956,37 @@ def bench_wong_reece(ws):
     ])
 
 
+@generator("bench-calibrate", source="benchmarks/results/bench_calibrate.json")
+def bench_calibrate(ws):
+    b = _benchmark("bench_calibrate.json")
+    m, par, ser, small, post = (b["machine"], b["wheel_fit_parallel"], b["wheel_fit_serial"], b["small_fits"],
+                                b["posterior"])
+    return "\n".join([
+        f"Measured on {b['date']} (`python benchmarks/bench_calibrate.py`) on {m['cpu']}, {m['cores']} cores "
+        f"(shared: 1-minute load average {m['load_average_1min_at_start']:.1f} at the start, "
+        f"{m['load_average_1min_at_end']:.1f} at the end), Python {m['python']}, numpy {m['numpy']}; wall times:",
+        "",
+        "| measure | value | goal |",
+        "|---|---|---|",
+        f"| Wong–Reece fit, {b['rows']} runs, 6 free parameters, 8 starts, {par['workers']} processes | "
+        f"**{par['wall_s']:.1f} s** ({par['evaluations']} search evaluations; largest error "
+        f"{par['largest_relative_error']:.1e} of the true values, 1 % noise) | ≤ 30 s on two cores |",
+        f"| the same fit in one process (the baseline) | {ser['wall_s']:.1f} s wall, "
+        f"{ser['main_process_cpu_s']:.1f} CPU-seconds: the processes give **{b['parallel_speedup']:.2f}×** (on a "
+        "machine this loaded, pool start-up and the other jobs outweigh the second core) | |",
+        f"| one Wong–Reece evaluation of the {b['rows']} runs | {b['wong_reece_evaluation_ms']:.1f} ms | |",
+        f"| plate fit, 3 sizes × 12 sinkages, 8 starts, median of {small['plate']['rounds']} | "
+        f"**{small['plate']['wall_s_median']:.2f} s** | ≤ 1 s |",
+        f"| shear fit, 3 stresses × 15 displacements, 8 starts, median of {small['shear']['rounds']} | "
+        f"**{small['shear']['wall_s_median']:.2f} s** | ≤ 1 s |",
+        f"| emcee posterior of the measured smooth wheel (Wong–Reece, 5 free), {post['samples']} samples, "
+        f"{post['walkers']} walkers × {post['steps']} steps, {post['workers']} processes | "
+        f"**{post['wall_s']:.0f} s** (acceptance {post['acceptance_fraction']:.2f}, longest autocorrelation time "
+        f"{post['longest_autocorrelation_time']:.0f} steps, {'converged' if post['converged'] else 'not converged'}) "
+        "| ≤ 5 minutes |",
+    ])
+
+
 # --------------------------------------------------------------------------- figures
 
 

@@ -70,8 +70,8 @@ def spec(name: str, allowed=None) -> ParameterSpec:
     """The spec of a parameter name, or a ParameterError with the closest name."""
     allowed = tuple(SPECS) if allowed is None else tuple(allowed)
     if name not in allowed:
-        raise ParameterError(f"'{name}' is not a parameter this fit can free{suggest(name, allowed) or ''}; "
-                             f"allowed: {', '.join(allowed)}", field=name, value=name)
+        raise ParameterError(f"'{name}' is not a parameter this fit can free{suggest(name, allowed) or ''} "
+                             f"(allowed: {', '.join(allowed)})", field=name, value=name)
     return SPECS[name]
 
 

@@ -51,8 +51,9 @@ def _bounds(free, bounds, start):
         lower.append(low)
         upper.append(high)
     lower, upper = np.array(lower), np.array(upper)
-    if start is not None:                # the given values, moved inside the bounds where they are not
-        start = np.clip(np.asarray(start, dtype=float), lower, upper)
+    if start is not None:                # the given values, moved inside the bounds; a value not given (None, as
+        start = np.array([np.nan if s is None else s for s in start], dtype=float)   # a preset's blank K): the
+        start = np.where(np.isnan(start), 0.5 * (lower + upper), np.clip(start, lower, upper))   # bounds' middle
     return lower, upper, start
 
 
