@@ -57,6 +57,13 @@ def sinkage_growth(calibration, m) -> dict:
             "slip": float(slip.max()), "z0_measured": float(z[low].mean())}
 
 
+def _split_rmse(calibration, m, braked: bool) -> float:
+    """RMSE of the fitted drawbar pull over the braked (s < 0) or the driven (s >= 0) runs. [N]"""
+    rows = m.columns["slip"] < 0.0 if braked else m.columns["slip"] >= 0.0
+    predicted = calibration.predict(normal_load=m.columns["normal_load"], slip=m.columns["slip"])["drawbar_pull"]
+    return float(np.sqrt(np.mean((np.asarray(predicted)[rows] - m.columns["drawbar_pull"][rows]) ** 2)))
+
+
 def _fmt(value, unit):
     if unit == "rad":
         return f"{math.degrees(value):.3g}°"
@@ -97,7 +104,10 @@ def render(figures: dict) -> str:
       "turn: the model is fitted to the other eight (from the authors' values) and predicts the ninth.\n")
     w("![Measured and fitted drawbar pull and sinkage against slip](img/" + FIGURE_NAME + ")\n")
     names = list(FITS)
-    w("| | " + " | ".join(FITS[k][0] for k in names) + " | authors (hand-tuned) |")
+    def head(k):
+        return FITS[k][0].replace("|", "\\|")          # a pipe inside a table cell
+
+    w("| | " + " | ".join(head(k) for k in names) + " | authors (hand-tuned) |")
     w("|---" * (len(names) + 2) + "|")
     authors = {"n": "1.46 + 0.01 s", "k_phi": "8000 kN/m^(n+2)", "cohesion": "1 kPa", "friction_angle": "—",
                "shear_modulus": "21 mm", "sinkage_exponent_slope": "0.01"}
@@ -122,7 +132,7 @@ def render(figures: dict) -> str:
       + " | ".join(f"{growth[k]['fitted'] * 1000:.1f} mm" for k in names) + " | |")
     w("")
     w("Held-out RMSE by commanded speed (drawbar pull / sinkage):\n")
-    w("| commanded rim speed | " + " | ".join(FITS[k][0] for k in names) + " |")
+    w("| commanded rim speed | " + " | ".join(head(k) for k in names) + " |")
     w("|---" * (len(names) + 1) + "|")
     for i, h in enumerate(fits[names[0]].holdout):
         cells = [f"{fits[k].holdout[i]['holdout_rmse']['drawbar_pull']:.2f} N / "
@@ -142,17 +152,32 @@ def render(figures: dict) -> str:
       f"{growth['wong-reece-slip-sinkage']['fitted'] * 1000:.1f} mm (RMSE {ws.rmse['sinkage'] * 1000:.1f} mm). "
       f"The remaining drawbar-pull error is {wp.rmse['drawbar_pull']:.1f} N (white paper), "
       f"{wr.rmse['drawbar_pull']:.1f} N and {ws.rmse['drawbar_pull']:.1f} N (Wong–Reece), against loads of about "
-      f"{np.median(m.columns['normal_load']):.0f} N; most of it is in the braked runs, where a locked wheel "
-      "ploughs (about 2 W of resistance) more than either model's stresses give.\n")
+      f"{np.median(m.columns['normal_load']):.0f} N. Split by the sign of slip, the braked runs (s < 0) leave "
+      + ", ".join(f"{_split_rmse(fits[k], m, True):.1f} N" for k in names) + " and the driven runs (s >= 0) "
+      + ", ".join(f"{_split_rmse(fits[k], m, False):.1f} N" for k in names)
+      + " (white paper, Wong–Reece, with n1): a locked wheel ploughs, about "
+      f"{-np.mean(m.columns['drawbar_pull'][m.columns['slip'] <= -0.99]) / np.median(m.columns['normal_load']):.1f} "
+      "times its load in resistance.\n")
     w("**What the data cannot determine.** "
       + " ".join(f"{FITS[k][0]}: {', '.join(v) if v else 'all determined'}." for k, v in undetermined.items())
       + " A parameter named here is reported with its reason in `calibration.json` (at a bound, a near-singular "
       "direction, a correlation beyond 0.95 with a wide interval); its value is the fit's, not a measurement.\n")
-    w("**Against the authors' values.** Their cohesion (1 kPa), K (21 mm), n (1.46) and lumped modulus "
+    best = fits["wong-reece-slip-sinkage"].values
+    z0 = g["z0_measured"]
+    ours, theirs = best["k_phi"] * z0 ** best["n"], AUTHORS.k_phi * z0 ** AUTHORS.n
+    w("**Against the authors' values.** Their cohesion (1 kPa), K (21 mm), n (1.46 + 0.01 s) and lumped modulus "
       "(8000 kN/m^(n+2)) were tuned by hand to these runs with their own model, so they are a fit, not "
-      "independent soil measurements. The fits above differ from them most in n and k_phi, which trade off "
-      "against each other in the sinkage (z^n with z in metres), and in how cohesion and friction share the "
-      "shear strength — the pairs the identifiability report names.\n")
+      "independent soil measurements. The Wong–Reece fit with the slip-dependent exponent gives cohesion "
+      f"{best['cohesion'] / 1000:.2f} kPa ({best['cohesion'] / AUTHORS.cohesion:.1f}× theirs), K "
+      f"{best['shear_modulus'] * 1000:.1f} mm ({best['shear_modulus'] / AUTHORS.shear_modulus:.2f}×), n "
+      f"{best['n']:.2f} against 1.46 and n1 {best['sinkage_exponent_slope']:.3f} against 0.01. n and k_phi trade "
+      "off against each other (z^n with z in metres), so they are best compared through the pressure they give: "
+      f"at the measured zero-slip sinkage of {z0 * 1000:.1f} mm, k_phi z^n is {ours / 1000:.1f} kPa for the fit "
+      f"and {theirs / 1000:.1f} kPa for the authors' values. The friction angle, which the authors do not report, "
+      + ("ends at its bound" if "bound" in fits["wong-reece-slip-sinkage"].parameters["friction_angle"].get(
+          "reason", "") else "is")
+      + f" {math.degrees(best['friction_angle']):.0f}° against the sand's 29° angle of repose: with cohesion it "
+      "shares one shear strength, which runs at nearly one load do not split.\n")
     return "\n".join(out).rstrip("\n") + "\n"
 
 
