@@ -1029,7 +1029,8 @@ FIGURES = ("run-dashboard.png", "run-profile.png", "slope-climb-dashboard.png", 
            "study-montecarlo-histograms.png", "study-montecarlo-sensitivity.png",    # docs/generators_study.py
            "wong-reece-lrv.png",                                                    # docs/generators_wong_reece.py
            "validation-dp-slip.png",                                    # examples/validation_report.py
-           "validation-cmu-smooth-wheel.png")                           # examples/validation_measured.py
+           "validation-cmu-smooth-wheel.png",                           # examples/validation_measured.py
+           "lateral-validation.png")                                    # examples/lateral_validation.py
 
 
 # --------------------------------------------------------------------------- pages

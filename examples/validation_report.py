@@ -304,6 +304,9 @@ def render(figures: dict, measured_figures: dict | None = None) -> str:
       "through its bulldozing term ([model.md](model.md#known-limits-of-the-papers-model)).\n")
     if measured_figures is not None:
         out.append(measured.render(measured_figures))
+    out.append("## Sideways force\n")
+    out.append("Both models' sideways force and drawbar pull against 189 measured slip-angle runs of a smooth wheel "
+               "in sand: [lateral-validation.md](lateral-validation.md).\n")
     return "\n".join(out).rstrip("\n") + "\n"
 
 

@@ -49,6 +49,7 @@ from .model import (
     DEFAULT_GROUSER_FACTOR,
     QUADRATURE_NODES,
     WR_FIELDS,
+    LateralWongReeceForces,
     WongReeceForces,
     WongReeceResistance,
     lyasko_multiplier,
@@ -76,5 +77,5 @@ from .numerics import (
 )
 from .reference import reference_forces
 
-__all__ = ["WongReeceForces", "WongReeceResistance", "lyasko_multiplier", "DEFAULT_A0", "DEFAULT_A1",
-           "DEFAULT_GROUSER_FACTOR", "QUADRATURE_NODES"]
+__all__ = ["WongReeceForces", "LateralWongReeceForces", "WongReeceResistance", "lyasko_multiplier", "DEFAULT_A0",
+           "DEFAULT_A1", "DEFAULT_GROUSER_FACTOR", "QUADRATURE_NODES"]
