@@ -49,11 +49,17 @@ when the largest pull is at s* < 1 (more torque would give more pull).  With an
 unlimited motor s* = 1; with unlimited traction a wheel does not slip and gives
 T_stall / r less the model's resistance at s = 0 and its rolling friction.
 
-``limited_by`` says which limit binds at the maximum slope: ``"motor"`` when the
+**Tipping.**  However strong its grip, a rover pitches over backwards about its rearmost axle
+at the static slope ``tip_over_slope`` (:func:`terramech.tipping.tip_over_slope`); the maximum
+slope is never above it.
+
+``limited_by`` says which limit binds at the maximum slope: ``"tip-over"`` when the
+static tip-over slope is below the traction and motor answer, else ``"motor"`` when the
 wheels held back by their motor's stall torque (T_stall / r < H(1)) give the larger
-share of the available thrust, ``"traction"`` otherwise.  ``traction_limit_slope`` and
-``motor_limit_slope`` are the maximum slopes with only one of the two limits (an
-unlimited motor, or unlimited soil traction), for comparison.
+share of the available thrust, ``"traction"`` otherwise.
+
+Where the model stops meaning anything (a wheel's motion resistance above its own load, at a
+gravity of 1e-5 m/s^2 or a rover of grams), the result says so in ``notes``.
 """
 
 from __future__ import annotations
@@ -82,7 +88,7 @@ class GradeabilityResult:
     max_slope: float
     """Steepest constant slope climbed at a steady speed > 0. [rad]"""
     limited_by: str
-    """``"traction"`` or ``"motor"``: the limit that binds at ``max_slope``."""
+    """``"traction"``, ``"motor"`` or ``"tip-over"``: the limit that binds at ``max_slope``."""
     traction_limit_slope: float | None
     """The maximum slope with an unlimited motor (only the soil's traction limits); None if it
     climbs every slope to 89 deg. [rad]"""
@@ -100,6 +106,13 @@ class GradeabilityResult:
     ``slip`` (where the wheel runs) and ``stall_slip`` (s*)."""
     model: dict = field(default_factory=lambda: {"wheel": "white-paper", "bulldozing": True})
     """The wheel-soil model and its options (:meth:`terramech.models.WheelModel.options`)."""
+    tip_over_slope: float | None = None
+    """The static slope where the rover pitches over backwards about its rearmost axle,
+    atan(x_r / com_height). [rad]"""
+    traction_motor_slope: float | None = None
+    """The maximum slope by traction and motor alone, before tipping is taken into account. [rad]"""
+    notes: list = field(default_factory=list)
+    """Where the answer means less than it seems (a wheel whose resistance exceeds its load)."""
     _balance: object = field(default=None, repr=False)
 
     @property
@@ -117,6 +130,9 @@ class GradeabilityResult:
             "motor_limit_slope_deg": _degrees(self.motor_limit_slope),
             "scenario": self.scenario, "soil_zone": self.soil_zone, "soil": self.soil, "mass": self.mass,
             "gravity": self.gravity, "wheels": [dict(w) for w in self.wheels], "model": dict(self.model),
+            "tip_over_slope": self.tip_over_slope, "tip_over_slope_deg": _degrees(self.tip_over_slope),
+            "traction_motor_slope": self.traction_motor_slope,
+            "traction_motor_slope_deg": _degrees(self.traction_motor_slope), "notes": list(self.notes),
         }
 
     def __getitem__(self, key):
@@ -267,12 +283,20 @@ def gradeability(scenario: str = DEFAULT_SCENARIO, overrides=(), *, soil_zone: i
         ``max_slope`` [rad], ``max_slope_deg``, ``limited_by`` and the balance at the
         maximum (see the module docstring).
     """
+    import os
+
     from .config import batch_model, load_scenario
     from .errors import ConfigError, ParameterError
 
+    if not isinstance(scenario, (str, os.PathLike)):
+        raise ParameterError(f"gradeability: scenario = {scenario!r} ({type(scenario).__name__}): expected a "
+                             "built-in scenario name or a TOML file path", field="scenario", value=scenario)
     if isinstance(overrides, str):
         raise ConfigError([f"overrides must be a list of KEY=VALUE strings, not one string ({overrides!r}); "
                            f"write [{overrides!r}]"], source="gradeability")
+    if not isinstance(overrides, (list, tuple)) or not all(isinstance(o, str) for o in overrides):
+        raise ParameterError(f"gradeability: overrides = {overrides!r}: expected a list of KEY=VALUE strings, e.g. "
+                             "['rover.mass=\"900 kg\"']", field="overrides", value=overrides)
     from .models import WheelModel
 
     config, label = load_scenario(scenario, list(overrides))
@@ -307,6 +331,20 @@ def gradeability(scenario: str = DEFAULT_SCENARIO, overrides=(), *, soil_zone: i
                   motor_limit_slope=balance.max_slope("motor_only"), scenario=config.scenario.name,
                   soil_zone=int(soil_zone), soil=soil.name or f"terrain.soil.{soil_zone}", mass=float(model.mass[0]),
                   gravity=float(model.gravity[0]), _balance=balance, model=wheel_model.options())
+    result = _result(balance, theta, wheel_model, model, common)
+    from .tipping import answer_limits, tip_over_slope
+
+    tip = tip_over_slope(model.axle_offset[0], float(model.com_height[0]))
+    if tip < theta:   # it tips over before traction or motor stop it: the balance there
+        result = _result(balance, tip, wheel_model, model, common)
+        result.limited_by = "tip-over"
+    result.tip_over_slope, result.traction_motor_slope = tip, theta
+    result.notes += answer_limits(result, _STEEPEST)
+    return result
+
+
+def _result(balance, theta, wheel_model, model, common) -> GradeabilityResult:
+    """The balance of every wheel at the slope ``theta`` and the limit that binds there (traction or motor)."""
     if wheel_model.is_wong_reece:
         return _wong_reece_result(balance, theta, common)
     loads, resistance, most = balance.wheel_forces(np.array([theta]))

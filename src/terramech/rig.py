@@ -111,9 +111,13 @@ class RigResult:
     units: dict = field(default_factory=lambda: dict(UNITS))
     model: WheelModel = field(default_factory=WheelModel)
     """The wheel-soil model of the curves (and its options)."""
+    embedded: np.ndarray | None = None
+    """(loads, slips): the wheel sank to its axle there (z >= D/2, or theta_1 = 90 deg with Wong-Reece);
+    the curves at such points are the clamped geometry's, not a wheel rolling on the soil. [-]"""
 
     def curves(self) -> list[dict]:
-        """One JSON-ready dict per load: ``normal_load``, the arrays as lists, the two marked slips.
+        """One JSON-ready dict per load: ``normal_load``, the arrays as lists, the two marked slips,
+        ``embedded`` (the wheel sank to its axle at some slip).
 
         A marked slip that does not exist is None.
         """
@@ -125,6 +129,8 @@ class RigResult:
             for name in ("self_propelled_slip", "peak_efficiency_slip"):
                 value = float(getattr(self, name)[i])
                 curve[name] = None if math.isnan(value) else value
+            if self.embedded is not None:   # sunk to the axle at some slip: the curves are the clamped geometry's
+                curve["embedded"] = bool(np.any(self.embedded[i]))
             out.append(curve)
         return out
 
@@ -152,8 +158,22 @@ class RigResult:
         return plot_rig(self, path, title=title)
 
 
+def _numbers(name, value, unit):
+    """A number or a list of numbers as floats; a string (a unit), None or text: ParameterError naming it."""
+    items = value if isinstance(value, (list, tuple, np.ndarray)) else [value]
+    if value is None or any(isinstance(v, (str, bytes)) or v is None or isinstance(v, bool) for v in items):
+        raise ParameterError(f"rig.{name} = {value!r}: expected a number or a list of numbers in {unit} (the Python "
+                             "API takes SI numbers; a unit string belongs on the command line)", field=name,
+                             value=value)
+    try:
+        return np.atleast_1d(np.asarray(value, dtype=float))
+    except (TypeError, ValueError):
+        raise ParameterError(f"rig.{name} = {value!r}: expected a number or a list of numbers in {unit}",
+                             field=name, value=value) from None
+
+
 def _loads(normal_load) -> np.ndarray:
-    loads = np.atleast_1d(np.asarray(normal_load, dtype=float))
+    loads = _numbers("normal_load", normal_load, "N")
     if loads.ndim != 1 or loads.size == 0:
         raise ParameterError(f"rig.normal_load must be a number or a list of numbers, not shape {loads.shape}",
                              field="normal_load", value=normal_load)
@@ -164,11 +184,12 @@ def _loads(normal_load) -> np.ndarray:
 
 def _slips(slip, points) -> np.ndarray:
     if slip is None:
-        if isinstance(points, bool) or not float(points).is_integer() or points < 2:
+        if isinstance(points, bool) or not isinstance(points, (int, float, np.integer, np.floating)) \
+                or not float(points).is_integer() or points < 2:
             raise ParameterError(f"rig.points = {points!r} must be a whole number >= 2 (the sweep runs from "
                                  "slip -1 to 1)", field="points", value=points)
         return np.linspace(-1.0, 1.0, int(points))
-    slips = np.atleast_1d(np.asarray(slip, dtype=float))
+    slips = _numbers("slip", slip, "[-1, 1]")
     if slips.ndim != 1 or slips.size == 0:
         raise ParameterError(f"rig.slip must be a list of slips, not shape {slips.shape}", field="slip", value=slip)
     check_range("rig", "slip", slips, "", low=-1.0, high=1.0, hint="Slip is a ratio in [-1, 1] (0.2 means 20 %).")
@@ -246,7 +267,7 @@ def rig(wheel, soil, normal_load, slip=None, *, points=DEFAULT_POINTS, bulldozin
         motion_resistance=forces.total_resistance, driving_torque=torque, sinkage=forces.sinkage,
         tractive_efficiency=efficiency, self_propelled_slip=self_propelled, peak_efficiency_slip=peak_slip,
         peak_efficiency=peak, bulldozing=bool(bulldozing), braked=bool(braked),
-        model=model.replace(bulldozing=bool(bulldozing)))
+        model=model.replace(bulldozing=bool(bulldozing)), embedded=np.broadcast_to(forces.embedded, pull.shape).copy())
 
 
 def _rig_wong_reece(wheel, soil, loads, slips, model) -> RigResult:
@@ -272,7 +293,8 @@ def _rig_wong_reece(wheel, soil, loads, slips, model) -> RigResult:
         drawbar_pull_coefficient=pull_grid / loads[:, None], tractive_force=forces.tractive_force,
         motion_resistance=forces.total_resistance, driving_torque=forces.driving_torque, sinkage=forces.sinkage,
         tractive_efficiency=efficiency, self_propelled_slip=self_propelled, peak_efficiency_slip=peak_slip,
-        peak_efficiency=peak, bulldozing=False, braked=False, model=model)
+        peak_efficiency=peak, bulldozing=False, braked=False, model=model,
+        embedded=np.broadcast_to(forces.embedded, pull_grid.shape).copy())
 
 
 def _wr_efficiency(pull, torque, slip, radius):

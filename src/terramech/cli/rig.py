@@ -212,6 +212,11 @@ def format_report(result, args) -> str:
         else:
             lines.append(f"load W = {_number(load)} N: sinkage z = {_number(result.sinkage[i, 0], 4)} m, "
                          f"motion resistance R = {_number(result.motion_resistance[i, 0], 5)} N")
+        if result.embedded is not None and result.embedded[i].any():
+            at = result.slip[result.embedded[i]]
+            where = "at every slip" if at.size == result.slip.size else f"at slips {at.min():.3g} to {at.max():.3g}"
+            lines.append(f"  EMBEDDED {where}: the wheel is sunk to its axle (z >= D/2 = {_number(wheel.radius)} m); "
+                         "the forces there are the clamped geometry's, not a rolling wheel's")
         lines.append("  self-propelled (DP = 0): " + (f"s = {sp:.5f}" if math.isfinite(sp) else
                                                      "never (DP < 0 up to s = 1: the wheel cannot propel itself)"))
         lines.append("  peak tractive efficiency: " + (f"{result.peak_efficiency[i]:.4f} at s = {pe:.5f}"
@@ -228,6 +233,9 @@ def format_report(result, args) -> str:
 def run(args) -> int:
     """Handler of ``terramech rig``."""
     wheel_cli.refuse_empty_paths(args, "rig", ("csv", "plot"))
+    for flag, path in (("--csv", args.csv), ("--plot", args.plot)):
+        if path:
+            _refuse_result_folder(flag, path)
     result = evaluate(args)
     if args.csv:
         _write(lambda: write_csv(result, args.csv), "--csv", args.csv)
@@ -242,6 +250,20 @@ def run(args) -> int:
                 print(f"{flag}: {path}")
     sys.stdout.flush()
     return 0
+
+
+def _refuse_result_folder(flag, path) -> None:
+    """``--csv`` and ``--plot`` must not write into a results directory (a run's or a study's): it would
+    replace its files."""
+    from pathlib import Path
+
+    from . import UsageError
+
+    folder = Path(path).parent
+    if (folder / "summary.json").is_file():
+        raise UsageError(f"terramech rig: error: {flag} {str(path)!r}: {folder} is a terramech results directory "
+                         "(it holds summary.json); a file written there would change or replace a result's file; "
+                         "write the rig's table outside it")
 
 
 def _write(action, flag, path):

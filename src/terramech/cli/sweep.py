@@ -41,6 +41,8 @@ def add_campaign_options(parser, kind: str):
                         "(default: $TERRAMECH_SCHEDULER; needs terramech[dask])")
     parser.add_argument("--replay", nargs=2, metavar=("DIR", "ROW"), help="run row ROW of the study in DIR again "
                         "and write its full results (as terramech run does)")
+    parser.add_argument("--max-runs", metavar="N", help="the most runs the study may have (default 100000); a "
+                        "larger study is refused with its size")
     parser.add_argument("--no-plots", action="store_true", help="do not draw the PNG plots")
     parser.add_argument("--json", action="store_true", help="print summary.json instead of a table")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -67,7 +69,23 @@ def progress_bar(kind: str, quiet: bool):
                        smoothing=0.1)
         bar.update(done - bar.n)
 
+    checking_bar = None
+
+    def checking(done, total):
+        """The bar of the config check before the runs (a large study checks for a while)."""
+        nonlocal checking_bar
+        if checking_bar is None:
+            checking_bar = tqdm(total=total, desc=f"terramech {kind}: checking configs", unit="run",
+                                disable=not show, file=sys.stderr, leave=False)
+        checking_bar.update(done - checking_bar.n)
+        if done >= total:
+            checking_bar.close()
+
+    progress.checking = checking
+
     def close():
+        if checking_bar is not None:
+            checking_bar.close()
         if bar is not None:
             bar.close()
 
@@ -75,12 +93,34 @@ def progress_bar(kind: str, quiet: bool):
 
 
 def run_guarded(kind: str, out: Path, study):
-    """Run ``study()`` with Ctrl-C and unwritable directories reported as one line; (exit status, table)."""
+    """Run ``study()`` with signals, dying workers and unwritable directories reported as one line.
+
+    Returns (exit status, table).  SIGINT and SIGTERM stop the study (exit 130 and 143) as they
+    stop ``terramech run``: held while the finished directory is put in place, so the earlier
+    study at ``out`` stays whole, or the new one is complete and the message says so.
+    """
+    import signal
+
+    from ..sim import results
+    from ..study.execution import WorkerLost
+    from .run import _identity, _stop_signals
+
+    results.reset_stop_requests()
+    earlier = _identity(out)
     try:
-        return 0, study()
-    except KeyboardInterrupt:
-        print(f"terramech {kind}: interrupted; nothing written to {out}", file=sys.stderr)
-        return 130, None
+        with _stop_signals():
+            return 0, study()
+    except KeyboardInterrupt as stop:
+        signum = getattr(stop, "signum", signal.SIGINT)
+        what = "interrupted" if signum == signal.SIGINT else f"stopped by {signal.Signals(signum).name}"
+        done = _identity(out) not in (None, earlier) and (out / "summary.json").is_file()
+        told = f"the study was complete and is in {out}" if done else \
+            f"nothing written to {out}" + ("; the earlier study there is unchanged" if earlier else "")
+        print(f"terramech {kind}: {what}; {told}", file=sys.stderr)
+        return 128 + int(signum), None
+    except WorkerLost as error:
+        print(f"terramech {kind}: error: {error}; nothing written to {out}", file=sys.stderr)
+        return 1, None
     except OSError as error:
         print(f"terramech {kind}: error: cannot write {out}: {error.strerror or error}", file=sys.stderr)
         return 1, None
@@ -130,7 +170,7 @@ def handle(args) -> int:
         status, table = run_guarded("sweep", out, lambda: sweep(
             args.scenario, args.vary, overrides=args.overrides, out=out, metrics=args.metric or PLOT_METRICS,
             workers=workers, scheduler=args.scheduler, chunk_size=chunk, progress=progress,
-            plots=not args.no_plots))
+            plots=not args.no_plots, max_runs=count_option(args.max_runs, "--max-runs")))
     finally:
         close()
     if table is None:
@@ -169,9 +209,16 @@ def format_table(table) -> str:
         lines.append(f"... {table.rows - shown_rows} more rows in runs.csv")
     ex = summary["execution"]
     workers = f"{ex['workers']} worker{'s' if ex['workers'] != 1 else ''}"
-    lines.append(f"{summary['runs']} runs in {ex['elapsed']:.3g} s ({ex['executor']}, {workers})"
+    lines.append(f"{summary['runs']} runs in {ex['elapsed']:.3g} s ({ex['executor']}, {workers}{_scheduler(ex)})"
                  + (f"; results: {table.out}" if table.out else ""))
     return "\n".join(lines)
+
+
+def _scheduler(execution) -> str:
+    """``, scheduler tcp://... from $TERRAMECH_SCHEDULER``: where a Dask study's scheduler came from."""
+    if execution.get("executor") != "dask":
+        return ""
+    return f", scheduler {execution.get('scheduler')} from {execution.get('scheduler_from')}"
 
 
 def _cell(v) -> str:

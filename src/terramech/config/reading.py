@@ -109,8 +109,24 @@ def load_scenario(name_or_path: str, overrides: list[str] = ()) -> tuple[Scenari
     except OSError as error:
         raise ConfigError([f"cannot read: {error.strerror or error}"], source=label) from None
     data = copy.deepcopy(_parsed_toml(path, *stamp, label))
+    _paths_beside(data, path.parent)
     data = apply_overrides(data, list(overrides), source=label)
     return validate(data, label), label
+
+
+def _paths_beside(data: dict, folder: Path) -> None:
+    """A site map's and route files' relative paths are relative to the scenario file that names them."""
+    terrain = data.get("terrain")
+    if not isinstance(terrain, dict):
+        return
+    if isinstance(terrain.get("site"), str):
+        terrain["site"] = str(folder / Path(terrain["site"]).expanduser())
+    routes = terrain.get("route")
+    if isinstance(routes, str):
+        terrain["route"] = str(folder / Path(routes).expanduser())
+    for route in routes if isinstance(routes, list) else [routes] if isinstance(routes, dict) else []:
+        if isinstance(route, dict) and isinstance(route.get("file"), str):
+            route["file"] = str(folder / Path(route["file"]).expanduser())
 
 
 def _stamp(path: Path) -> tuple:

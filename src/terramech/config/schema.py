@@ -9,6 +9,7 @@ writing a config back as TOML.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Annotated, Any
 
 from pydantic import (
@@ -198,16 +199,78 @@ def _modulus_unit(key: str, n: float) -> str:
     return f"N/m^{int(power)}" if power.is_integer() else f"N/m^{power!r}"
 
 
+def _absolute(path: str) -> str:
+    """A file named in a config, as an absolute path (a resolved config.toml runs from any directory)."""
+    return str(Path(path).expanduser().resolve())
+
+
+class RouteConfig(_Section):
+    """A route across the site: a file (GeoJSON, CSV, TOML) or inline waypoints in the map's metres."""
+
+    name: str | None = None
+    file: Annotated[str, AfterValidator(_absolute)] | None = None
+    waypoints: Annotated[list[tuple[float, float]], Field(min_length=2)] | None = None
+
+    @model_validator(mode="after")
+    def _file_or_waypoints(self):
+        if (self.file is None) == (self.waypoints is None):
+            raise ValueError("give exactly one of 'file' (GeoJSON, CSV or TOML) or 'waypoints' ([[x, y], ...] in m)")
+        return self
+
+
+class FieldConfig(_Section):
+    """Which realisation of the site's random soil fields to drive on (default: the class values)."""
+
+    seed: Annotated[StrictInt, Field(ge=0)]
+    realisation: Annotated[StrictInt, Field(ge=0)]
+    spacing: Q("m", gt=0) = 5.0
+
+
+def _routes(value):
+    """``route = "a.geojson"``, one table or a list of them: always a list of route tables."""
+    if isinstance(value, str):
+        return [{"file": value}]
+    if isinstance(value, dict):
+        return [value]
+    return value
+
+
 class TerrainConfig(_Section):
     segments: list[SegmentConfig] | None = None
     profile: list[tuple[Q("m"), Q("m")]] | None = None
-    soil: Annotated[list[SoilZoneConfig], Field(min_length=1)]
+    soil: Annotated[list[SoilZoneConfig], Field(min_length=1)] | None = None
+    # a site map and routes across it, in place of segments/profile and soil (terramech.maps)
+    site: Annotated[str, AfterValidator(_absolute)] | None = None
+    route: Annotated[list[RouteConfig], BeforeValidator(_routes), Field(min_length=1)] | None = None
+    drive: str | None = None
+    field: FieldConfig | None = None
+    spacing: Q("m", gt=0) | None = None
 
     @model_validator(mode="after")
     def _one_profile(self):
+        if self.site is not None or self.route is not None:
+            return self._site_and_route()
+        if self.soil is None:
+            raise ValueError("give the soil zones ([[terrain.soil]]), or a site map and a route (site, route)")
         if (self.segments is None) == (self.profile is None):
             raise ValueError("give exactly one of 'segments' (lengths and slopes) or 'profile' "
                              "([distance, elevation] pairs)")
+        return self
+
+    def _site_and_route(self):
+        if self.site is None or self.route is None:
+            raise ValueError("a site map needs a route across it and a route needs a site: give both site = "
+                             "\"site.toml\" and route = ...")
+        given = [k for k in ("segments", "profile", "soil") if getattr(self, k) is not None]
+        if given:
+            raise ValueError(f"with a site map the route gives the profile and the site's classes the soil; remove "
+                             f"{', '.join(given)}")
+        names = [r.name or f"route {i}" for i, r in enumerate(self.route)]
+        if len(set(names)) != len(names):
+            raise ValueError(f"route names must differ (got {names})")
+        if self.drive is not None and self.drive not in names:
+            raise ValueError(f"drive = {self.drive!r} is not a route name{suggest(self.drive, names)}; routes: "
+                             f"{', '.join(names)}")
         return self
 
     def points(self) -> tuple[list[float], list[float]]:

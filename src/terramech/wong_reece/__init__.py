@@ -67,15 +67,18 @@ from .numerics import (
     _braked_split,
     _Constants,
     _entry_angle,
+    _first_crossing,
     _integrals,
     _nodes,
     _pick,
+    _regula_falsi,
     _sigma,
     _sums,
     _three_panels,
     _two_panels,
+    most_carried_load,
 )
 from .reference import reference_forces
 
 __all__ = ["WongReeceForces", "LateralWongReeceForces", "WongReeceResistance", "lyasko_multiplier", "DEFAULT_A0",
-           "DEFAULT_A1", "DEFAULT_GROUSER_FACTOR", "QUADRATURE_NODES"]
+           "DEFAULT_A1", "DEFAULT_GROUSER_FACTOR", "QUADRATURE_NODES", "most_carried_load"]
