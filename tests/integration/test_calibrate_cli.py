@@ -163,7 +163,7 @@ def test_a_posterior_is_sampled_and_a_study_draws_it_jointly(tmp_path, capsys):
     rows = "\n".join(f"{float(a)!r},{float(b)!r}" for a, b in draws)
     path.write_text("cohesion [Pa],friction_angle [rad]\n" + rows + "\n", encoding="utf-8")
     table = tm.montecarlo("apollo15-traverse", [], samples=400, seed=3, vary_from=str(path), workers=1,
-                          overrides=['simulation.time_limit="0.05 s"'], plots=False)
+                          overrides=['simulation.time_limit="0.2 s"'], plots=False)
     c = np.array(table["terrain.soil.0.cohesion [Pa]"])
     phi = np.array(table["terrain.soil.0.friction_angle [rad]"])
     # 400 draws: the mean within 4 standard errors (40 / sqrt(400) = 2 Pa); the correlation's standard error is
