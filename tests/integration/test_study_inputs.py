@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import terramech as tm
+from terramech import calibrate as cal
 from terramech.cli import SUBCOMMANDS, main
 from terramech.errors import TerramechError
 from terramech.rig import rig
@@ -25,7 +26,18 @@ MASS = 'rover.mass=600 kg:800 kg:2'
 MC = ["--samples", "4", "--seed", "1", "--vary", "rover.mass=uniform(600 kg, 800 kg)"]
 
 # (argv, exit status, fragment of the error line).  "{tmp}" is the test's directory.
+CMU = cal.bundled("cmu-smooth-wheel-sand")
+RIG = ["--diameter", "116 mm", "--width", "50 mm", "--free", "cohesion"]
 CORPUS = [
+    # -- calibrate (each refused before any fit)
+    (["calibrate"], 2, "give the test: plate, shear or wheel"),
+    (["calibrate", "wheel", CMU, *RIG], 2, "both wheel models are planar"),
+    (["calibrate", "wheel", CMU, "--select", "slip_angle=0 deg", *RIG, "--starts", "0"], 2,
+     "--starts '0': expected a whole number >= 1"),
+    (["calibrate", "wheel", CMU, "--select", "slip_angle=0 deg", *RIG, "--out", "{tmp}/result"], 2,
+     "is not a calibration"),
+    (["calibrate", "plate", "{tmp}/missing.csv"], 2, "missing.csv: cannot read the file"),
+    (["calibrate", "shear", CMU], 2, "the required column 'normal_stress [kPa]' is missing"),
     # -- sweep
     (["sweep", "--vary", "rover.mass=600 kg:800 kg:1000000000"], 2, "COUNT 1000000000 is more values than a study"),
     (["sweep", "--vary", "rover.mass=600 kg:800 kg:1000", "--vary", "rover.wheel.diameter=0.5 m:0.9 m:1000"], 2,

@@ -16,7 +16,7 @@ from pathlib import Path
 from ..errors import ResultError, TerramechError
 from .parameters import SOIL_NAMES, SPECS
 
-__all__ = ["write_calibration", "soil_toml", "model_toml", "CALIBRATION_FILES"]
+__all__ = ["write_calibration", "soil_toml", "model_toml", "check_replaceable", "CALIBRATION_FILES"]
 
 CALIBRATION_FILES = ("calibration.json", "soil.toml", "model.toml", "fit.png", "residuals.png", "posterior.csv")
 
@@ -72,7 +72,7 @@ def model_toml(calibration) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _check(out: Path):
+def check_replaceable(out: Path):
     """Refuse to replace anything but an earlier calibration."""
     if not out.exists() and not out.is_symlink():
         return
@@ -91,7 +91,7 @@ def write_calibration(out, calibration, *, plots: bool = True) -> list:
     out = Path(out)
     if str(out) in ("", ".") or out.name in ("", ".", ".."):
         raise ResultError(f"{str(out)!r} names no directory of its own; give a directory name", path=out)
-    _check(out)
+    check_replaceable(out)
     notes = []
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
@@ -123,7 +123,7 @@ def write_calibration(out, calibration, *, plots: bool = True) -> list:
         document = calibration.as_dict()
         (tmp / "calibration.json").write_text(json.dumps(document, indent=2, allow_nan=False) + "\n",
                                               encoding="utf-8")
-        put_in_place(tmp, out, check=_check)
+        put_in_place(tmp, out, check=check_replaceable)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise

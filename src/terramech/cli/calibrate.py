@@ -261,6 +261,12 @@ def _loss(value):
 
 def handle(args) -> int:
     """Handler of ``terramech calibrate TEST``."""
+    if args.out:                     # before the fit: a directory that cannot be replaced is refused at once
+        from pathlib import Path
+
+        from ..calibrate.output import check_replaceable
+
+        check_replaceable(Path(args.out))
     result = run_fit(args)
     notes = []
     if args.out:
