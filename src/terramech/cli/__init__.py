@@ -20,7 +20,7 @@ __all__ = ["main", "ArgumentParser", "UsageError"]
 
 # Subcommand modules, in the order ``terramech --help`` lists them.
 SUBCOMMANDS = ("run", "plot", "sweep", "montecarlo", "scenarios", "wheel", "soils", "rig", "gradeability", "route",
-               "site")
+               "site", "calibrate")
 
 
 class UsageError(Exception):

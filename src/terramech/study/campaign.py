@@ -111,12 +111,14 @@ CHECK_REPORT_EVERY = 500
 """Runs between two reports of the config check (about a second: a check takes 1 to 3 ms a run)."""
 
 
-def check_runs(base_toml: str, keys, values, describe, option: str = "--vary", progress=None):
+def check_runs(base_toml: str, keys, values, describe, option: str = "--vary", progress=None,
+               overrides_of=None):
     """Every run's overrides, after validating each run's config (before anything runs).
 
     ``describe(i)`` names run ``i`` in a message (``point 3 (rover.wheel.diameter = 0.2 m)``).
     ``progress``: a study's progress callable; if it has a ``checking(done, total)`` attribute, that is
     called every :data:`CHECK_REPORT_EVERY` runs while the configs are checked (a bar before the runs).
+    ``overrides_of(point)`` writes a run's overrides (default: each key's own, :func:`point_overrides`).
     """
     from ..config import apply_overrides, build, validate
 
@@ -126,7 +128,7 @@ def check_runs(base_toml: str, keys, values, describe, option: str = "--vary", p
     for i, point in enumerate(values):
         if report is not None and i % CHECK_REPORT_EVERY == 0:
             report(i, len(values))
-        overrides = point_overrides(keys, point)
+        overrides = overrides_of(point) if overrides_of is not None else point_overrides(keys, point)
         try:
             build(validate(apply_overrides(copy.deepcopy(base), overrides, source="study"), "study"), "study")
         except ConfigError as error:
